@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.25)
+project(vbc VERSION 0.1.0 DESCRIPTION "Visual behaviour cloning for robot pick-and-place" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VBC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VBC_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(VbcDependencies)
+include(VbcTargets)
+
+add_subdirectory(perception)
+add_subdirectory(policy)
+add_subdirectory(control)
+add_subdirectory(sim)
+add_subdirectory(app)
+
+if(VBC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

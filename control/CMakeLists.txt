@@ -1,0 +1,7 @@
+# vbc_control: visual servoing and the pick-and-place skill. Owns no plant: measurements,
+# Jacobians and joint states come in, commands go out. Must not use sim, Simbody,
+# visp_robot, perception or policy.
+vbc_add_component(control
+  SOURCES
+    src/phase.cpp
+  PUBLIC_DEPS visp_core visp_visual_features visp_vs Eigen3::Eigen)

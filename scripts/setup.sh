@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package vbc needs (idempotent), then configures and builds.
+# Usage: scripts/setup.sh [--deps-only] [BUILD_DIR]
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libvisp-dev visp-images-data libapriltag-dev libopencv-dev libeigen3-dev
+  libsimbody-dev liburdfdom-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
+  libtorch-dev libonnx-dev libprotobuf-dev
+  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  ffmpeg time
+)
+
+deps_only=0
+if [[ "${1:-}" == "--deps-only" ]]; then deps_only=1; shift; fi
+build_dir="${1:-build}"
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if (( ${#missing[@]} )); then
+  echo "[setup] installing ${#missing[@]} Debian packages: ${missing[*]}"
+  SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+(( deps_only )) && exit 0
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cmake -S "$root" -B "$root/$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build "$root/$build_dir" -j "$(nproc)"

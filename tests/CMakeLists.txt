@@ -1,0 +1,38 @@
+# GoogleTest through CTest. One <component>/<unit>_test.cpp per unit, labelled by component.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# vbc_add_gtest(COMPONENT UNIT LIBS ... [LABELS ...] [SIMBODY] [TIMEOUT s])
+# Builds tests/<COMPONENT>/<UNIT>_test.cpp into test_<COMPONENT>_<UNIT> and registers each
+# test case with the labels "<COMPONENT>" plus LABELS (e.g. slow, integration).
+function(vbc_add_gtest component unit)
+  cmake_parse_arguments(ARG "SIMBODY" "TIMEOUT" "LIBS;LABELS" ${ARGN})
+  set(target test_${component}_${unit})
+  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${component}/${unit}_test.cpp)
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main vbc_warnings)
+  target_compile_definitions(${target} PRIVATE
+    VBC_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/assets/testdata"
+    VBC_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+    VBC_VISP_IMAGES_DIR="${VBC_VISP_IMAGES_DIR}"
+    VBC_BINARY="$<TARGET_FILE:vbc>")
+  if(ARG_SIMBODY)
+    vbc_simbody_compatible(${target})
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${target}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${component};${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+add_subdirectory(edges)
+foreach(component perception policy control sim app e2e)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+  endif()
+endforeach()
+
+if(VBC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+vbc_add_gtest(control phase LIBS vbc::control LABELS unit)

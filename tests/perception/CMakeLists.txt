@@ -1,0 +1,1 @@
+vbc_add_gtest(perception tag_family LIBS vbc::perception LABELS unit)
