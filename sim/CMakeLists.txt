@@ -1,4 +1,11 @@
-# vbc_sim: scaffold only; the component's sources arrive with its issue.
-add_library(vbc_sim INTERFACE)
-add_library(vbc::sim ALIAS vbc_sim)
-target_include_directories(vbc_sim INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# vbc_sim: the Simbody arm and scene and the offscreen EGL renderer. Simbody, urdfdom,
+# EGL/OpenGL and libapriltag stay private: no type of theirs appears in include/.
+# Must not use perception, policy or control.
+vbc_add_component(sim
+  SOURCES
+    src/arm_interface.cpp
+  PUBLIC_DEPS visp_core opencv_core
+  PRIVATE_DEPS SimTKsimbody SimTKmath SimTKcommon ${urdfdom_LIBRARIES} OpenGL::OpenGL
+               OpenGL::EGL apriltag::apriltag)
+target_include_directories(vbc_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+vbc_simbody_compatible(vbc_sim)
