@@ -1,0 +1,121 @@
+#include "vbc/perception/tag_detector.hpp"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <apriltag/apriltag.h>
+
+#include "apriltag_family_table.hpp"
+
+namespace vbc::perception {
+namespace {
+
+// libapriltag puts pixel centres at +0.5 (the top-left pixel spans [0,1]); ViSP at integers.
+constexpr double kAprilTagToVispPx = -0.5;
+
+template <typename T>
+[[noreturn]] void violated(const char* field, const T& value, const std::string& constraint) {
+  std::ostringstream os;
+  os << "TagDetectorConfig::" << field << " = " << value << ". Violated constraint: " << constraint;
+  throw std::invalid_argument(os.str());
+}
+
+vpImagePoint to_visp(const double p[2]) {
+  return vpImagePoint(p[1] + kAprilTagToVispPx, p[0] + kAprilTagToVispPx);  // (i=v, j=u)
+}
+
+}  // namespace
+
+void TagDetectorConfig::validate() const {
+  if (families.empty()) violated("families", "[]", "at least one family");
+  std::set<TagFamily> seen;
+  for (const auto f : families) {
+    if (!seen.insert(f).second) {
+      violated("families", family_name(f), "each family at most once");
+    }
+  }
+  if (!(quad_decimate >= 1.0)) violated("quad_decimate", quad_decimate, "quad_decimate >= 1");
+  if (threads < 1) violated("threads", threads, "threads >= 1");
+  if (!(quad_sigma > -10.0 && quad_sigma <= 10.0)) {
+    violated("quad_sigma", quad_sigma, "-10 < quad_sigma <= 10");
+  }
+  if (!(decode_sharpening >= 0.0)) {
+    violated("decode_sharpening", decode_sharpening, "decode_sharpening >= 0");
+  }
+  if (max_corrected_bits < 0 || max_corrected_bits > 3) {
+    violated("max_corrected_bits", max_corrected_bits, "0 <= max_corrected_bits <= 3");
+  }
+}
+
+void TagDetector::DetectorDeleter::operator()(apriltag_detector* d) const {
+  if (d) apriltag_detector_destroy(d);
+}
+
+TagDetector::TagDetector(TagDetectorConfig config) : config_(std::move(config)) {
+  config_.validate();
+  detector_.reset(apriltag_detector_create());
+  if (!detector_) throw std::runtime_error("TagDetector: apriltag_detector_create failed");
+  detector_->quad_decimate = static_cast<float>(config_.quad_decimate);
+  detector_->nthreads = config_.threads;
+  detector_->quad_sigma = static_cast<float>(config_.quad_sigma);
+  detector_->refine_edges = config_.refine_edges;
+  detector_->decode_sharpening = config_.decode_sharpening;
+  for (const auto family : config_.families) {
+    const auto fns = internal::apriltag_family_functions(family);
+    families_.emplace_back(fns.create(), FamilyDeleter{fns.destroy});
+    if (!families_.back()) {
+      throw std::runtime_error("TagDetector: cannot create family " +
+                               std::string(family_name(family)));
+    }
+    apriltag_detector_add_family_bits(detector_.get(), families_.back().get(),
+                                      config_.max_corrected_bits);
+  }
+}
+
+TagDetector::~TagDetector() = default;
+TagDetector::TagDetector(TagDetector&&) noexcept = default;
+TagDetector& TagDetector::operator=(TagDetector&&) noexcept = default;
+
+std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& image) {
+  if (image.getWidth() == 0 || image.getHeight() == 0 || image.bitmap == nullptr) {
+    throw std::invalid_argument("TagDetector::detect: empty image (" +
+                                std::to_string(image.getWidth()) + "x" +
+                                std::to_string(image.getHeight()) + ")");
+  }
+  // vpImage rows are contiguous (stride = width). libapriltag reads the buffer only (it copies
+  // before blurring or decimating), so the const_cast is safe.
+  image_u8_t wrapped{static_cast<int32_t>(image.getWidth()), static_cast<int32_t>(image.getHeight()),
+                     static_cast<int32_t>(image.getWidth()), const_cast<uint8_t*>(image.bitmap)};
+  zarray_t* raw = apriltag_detector_detect(detector_.get(), &wrapped);
+  std::unique_ptr<zarray_t, void (*)(zarray_t*)> detections(raw, apriltag_detections_destroy);
+
+  std::vector<TagDetection> out;
+  out.reserve(static_cast<std::size_t>(zarray_size(raw)));
+  for (int k = 0; k < zarray_size(raw); ++k) {
+    apriltag_detection_t* det = nullptr;
+    zarray_get(raw, k, &det);
+    TagDetection d;
+    for (std::size_t f = 0; f < families_.size(); ++f) {
+      if (families_[f].get() == det->family) d.family = config_.families[f];
+    }
+    d.id = det->id;
+    for (int c = 0; c < 4; ++c) d.corners[static_cast<std::size_t>(c)] = to_visp(det->p[c]);
+    d.center = to_visp(det->c);
+    d.decision_margin = det->decision_margin;
+    d.hamming = det->hamming;
+    out.push_back(d);
+  }
+  // libapriltag's order depends on threading; make it deterministic.
+  std::sort(out.begin(), out.end(), [](const TagDetection& a, const TagDetection& b) {
+    if (a.family != b.family) return a.family < b.family;
+    if (a.id != b.id) return a.id < b.id;
+    if (a.center.get_v() != b.center.get_v()) return a.center.get_v() < b.center.get_v();
+    return a.center.get_u() < b.center.get_u();
+  });
+  return out;
+}
+
+}  // namespace vbc::perception

@@ -1,0 +1,199 @@
+#include "vbc/perception/tag_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpMeterPixelConversion.h>
+#include <visp3/core/vpPixelMeterConversion.h>
+#include <visp3/core/vpThetaUVector.h>
+#include <visp3/core/vpTranslationVector.h>
+#include <visp3/vision/vpPose.h>
+
+namespace vbc::perception {
+namespace {
+
+// Two refined candidates closer than this are the same minimum.
+constexpr double kSameRotationRad = 0.01;
+constexpr double kSameTranslationM = 1e-3;
+// With a previous pose, a solution at most this much worse than the best may be chosen.
+constexpr double kPreviousRmsRatio = 2.0;
+constexpr double kPreviousRmsSlackPx = 0.5;
+
+struct Candidate {
+  vpHomogeneousMatrix c_M_t;
+  double rms_px;
+};
+
+bool same_minimum(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) {
+  return rotation_distance_rad(a, b) < kSameRotationRad &&
+         (a.getTranslationVector() - b.getTranslationVector()).frobeniusNorm() < kSameTranslationM;
+}
+
+bool finite_pose(const vpHomogeneousMatrix& M) {
+  for (unsigned i = 0; i < 3; ++i) {
+    for (unsigned j = 0; j < 4; ++j) {
+      if (!std::isfinite(M[i][j])) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void check_camera_parameters(const vpCameraParameters& cam) {
+  const auto bad = [](const char* name, double v, const char* rule) {
+    std::ostringstream os;
+    os << "camera parameter " << name << " = " << v << ". Violated constraint: " << rule;
+    throw std::invalid_argument(os.str());
+  };
+  if (!(cam.get_px() > 0.0) || !std::isfinite(cam.get_px())) bad("px", cam.get_px(), "0 < px < inf");
+  if (!(cam.get_py() > 0.0) || !std::isfinite(cam.get_py())) bad("py", cam.get_py(), "0 < py < inf");
+  if (!std::isfinite(cam.get_u0())) bad("u0", cam.get_u0(), "finite");
+  if (!std::isfinite(cam.get_v0())) bad("v0", cam.get_v0(), "finite");
+  if (!std::isfinite(cam.get_kud())) bad("kud", cam.get_kud(), "finite");
+  if (!std::isfinite(cam.get_kdu())) bad("kdu", cam.get_kdu(), "finite");
+}
+
+std::array<vpPoint, 4> tag_corner_points(double tag_size_m) {
+  const double h = tag_size_m / 2.0;
+  return {vpPoint(-h, -h, 0.0), vpPoint(h, -h, 0.0), vpPoint(h, h, 0.0), vpPoint(-h, h, 0.0)};
+}
+
+double rotation_distance_rad(const vpHomogeneousMatrix& a_M_x, const vpHomogeneousMatrix& a_M_y) {
+  const vpRotationMatrix x_R_y = a_M_x.getRotationMatrix().inverse() * a_M_y.getRotationMatrix();
+  return vpThetaUVector(x_R_y).getTheta();
+}
+
+double reprojection_rms_px(const std::vector<vpPoint>& points,
+                           const std::vector<vpImagePoint>& pixels,
+                           const vpHomogeneousMatrix& c_M_o, const vpCameraParameters& cam) {
+  if (points.size() != pixels.size() || points.empty()) {
+    throw std::invalid_argument("reprojection_rms_px: " + std::to_string(points.size()) +
+                                " points for " + std::to_string(pixels.size()) + " pixels");
+  }
+  double sum = 0.0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    vpPoint p = points[k];
+    p.project(c_M_o);
+    double u = 0.0, v = 0.0;
+    vpMeterPixelConversion::convertPoint(cam, p.get_x(), p.get_y(), u, v);
+    const double du = u - pixels[k].get_u();
+    const double dv = v - pixels[k].get_v();
+    sum += du * du + dv * dv;
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+TagPose estimate_tag_pose(const std::array<vpImagePoint, 4>& corners,
+                          const vpCameraParameters& cam, double tag_size_m,
+                          const vpHomogeneousMatrix* previous_c_M_t) {
+  if (!(tag_size_m > 0.0) || !std::isfinite(tag_size_m)) {
+    throw std::invalid_argument("estimate_tag_pose: tag_size_m = " + std::to_string(tag_size_m) +
+                                ". Violated constraint: tag_size_m > 0");
+  }
+  check_camera_parameters(cam);
+
+  const auto model = tag_corner_points(tag_size_m);
+  std::vector<vpPoint> points(model.begin(), model.end());
+  const std::vector<vpImagePoint> pixels(corners.begin(), corners.end());
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> normalized;
+  vpPose pose;
+  for (std::size_t k = 0; k < 4; ++k) {
+    double x = 0.0, y = 0.0;
+    vpPixelMeterConversion::convertPoint(cam, corners[k].get_u(), corners[k].get_v(), x, y);
+    points[k].set_x(x);
+    points[k].set_y(y);
+    pose.addPoint(points[k]);
+    object.emplace_back(points[k].get_oX(), points[k].get_oY(), 0.0);
+    normalized.emplace_back(x, y);
+  }
+
+  // Initial estimates: vpPose's linear methods, and both IPPE solutions (which bracket the
+  // planar ambiguity even when the linear methods land in the same basin).
+  std::vector<vpHomogeneousMatrix> inits;
+  for (const auto method : {vpPose::LAGRANGE, vpPose::DEMENTHON}) {
+    try {
+      vpHomogeneousMatrix M;
+      pose.computePose(method, M);
+      inits.push_back(M);
+    } catch (const vpException&) {
+      // Degenerate for this method; the others may still succeed.
+    }
+  }
+  try {
+    std::vector<cv::Mat> rvecs, tvecs;
+    cv::solvePnPGeneric(object, normalized, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvecs, tvecs,
+                        false, cv::SOLVEPNP_IPPE);
+    for (std::size_t k = 0; k < rvecs.size(); ++k) {
+      const vpTranslationVector t(tvecs[k].at<double>(0), tvecs[k].at<double>(1),
+                                  tvecs[k].at<double>(2));
+      const vpThetaUVector tu(rvecs[k].at<double>(0), rvecs[k].at<double>(1),
+                              rvecs[k].at<double>(2));
+      inits.emplace_back(t, tu);
+    }
+  } catch (const cv::Exception&) {
+    // Degenerate for IPPE; keep the linear estimates.
+  }
+
+  std::vector<Candidate> minima;
+  for (auto M : inits) {
+    if (!finite_pose(M) || M[2][3] <= 0.0) continue;
+    try {
+      pose.computePose(vpPose::VIRTUAL_VS, M);
+    } catch (const vpException&) {
+      continue;
+    }
+    if (!finite_pose(M) || M[2][3] <= 0.0) continue;
+    const double rms = reprojection_rms_px(points, pixels, M, cam);
+    bool merged = false;
+    for (auto& m : minima) {
+      if (same_minimum(m.c_M_t, M)) {
+        if (rms < m.rms_px) m = {M, rms};
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) minima.push_back({M, rms});
+  }
+  if (minima.empty()) {
+    throw std::runtime_error("estimate_tag_pose: no pose for corners (" +
+                             std::to_string(corners[0].get_u()) + ", " +
+                             std::to_string(corners[0].get_v()) + ") ...: degenerate quad");
+  }
+  std::sort(minima.begin(), minima.end(),
+            [](const Candidate& a, const Candidate& b) { return a.rms_px < b.rms_px; });
+
+  std::size_t chosen = 0;
+  if (previous_c_M_t != nullptr && minima.size() > 1) {
+    const double limit = kPreviousRmsRatio * minima[0].rms_px + kPreviousRmsSlackPx;
+    double best_distance = rotation_distance_rad(*previous_c_M_t, minima[0].c_M_t);
+    for (std::size_t k = 1; k < minima.size(); ++k) {
+      const double d = rotation_distance_rad(*previous_c_M_t, minima[k].c_M_t);
+      if (minima[k].rms_px <= limit && d < best_distance) {
+        best_distance = d;
+        chosen = k;
+      }
+    }
+  }
+
+  TagPose result;
+  result.c_M_t = minima[chosen].c_M_t;
+  result.reprojection_rms_px = minima[chosen].rms_px;
+  result.chosen_by_previous = chosen != 0;
+  const std::size_t other = chosen == 0 ? 1 : 0;
+  if (minima.size() > 1) {
+    result.has_alternative = true;
+    result.alternative_c_M_t = minima[other].c_M_t;
+    result.alternative_reprojection_rms_px = minima[other].rms_px;
+  }
+  return result;
+}
+
+}  // namespace vbc::perception
