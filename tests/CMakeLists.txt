@@ -8,7 +8,17 @@ include(GoogleTest)
 function(vbc_add_gtest component unit)
   cmake_parse_arguments(ARG "SIMBODY" "TIMEOUT" "LIBS;LABELS" ${ARGN})
   set(target test_${component}_${unit})
-  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${component}/${unit}_test.cpp)
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/${component}/${unit}_test.cpp)
+  if(NOT EXISTS ${source})
+    # Several people edit the tree at once; a test listed before its file exists is skipped
+    # with a warning locally, and fails the configure in CI.
+    if(DEFINED ENV{CI})
+      message(FATAL_ERROR "test source ${source} is missing")
+    endif()
+    message(WARNING "skipping test ${target}: ${source} does not exist yet")
+    return()
+  endif()
+  add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main vbc_warnings)
   target_compile_definitions(${target} PRIVATE
     VBC_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/assets/testdata"
