@@ -1,4 +1,18 @@
-# vbc_policy: scaffold only; the component's sources arrive with its issue.
-add_library(vbc_policy INTERFACE)
-add_library(vbc::policy ALIAS vbc_policy)
-target_include_directories(vbc_policy INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# vbc_policy: behaviour-cloning datasets, preprocessing, CNN training (LibTorch), ONNX export
+# (libonnx) and inference (OpenCV DNN). LibTorch, libonnx and nlohmann-json are private: no
+# type of theirs appears in include/. Must not use perception, control or sim.
+vbc_add_component(policy
+  SOURCES
+    src/atomic_write.cpp
+    src/cifar10.cpp
+    src/dataset.cpp
+    src/dataset_info.cpp
+    src/episode_dataset.cpp
+    src/episode_writer.cpp
+    src/frames_csv.cpp
+    src/image_folder.cpp
+    src/loader.cpp
+    src/policy_config.cpp
+    src/preprocess.cpp
+  PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)

@@ -1,0 +1,144 @@
+#pragma once
+/// @file
+/// Labelled image data sets for behaviour cloning: the episode dataset of DESIGN.md, an
+/// ImageFolder and CIFAR-10's official binary batches, all read into one Dataset (a list of
+/// samples that say where their pixels are and what their labels are). Pixels are decoded
+/// later, on several threads, by loader.hpp.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace vbc::policy {
+
+/// The two label heads of the policy. Either may be absent from a data set.
+inline constexpr const char* kObjectHead = "object";
+inline constexpr const char* kActionHead = "action";
+
+/// A label head: its name and class names (index = label).
+struct HeadSpec {
+  std::string name;
+  std::vector<std::string> classes;
+  bool operator==(const HeadSpec& o) const { return name == o.name && classes == o.classes; }
+};
+
+/// A camera of an episode dataset: name ("scene", "wrist"), image size and pinhole
+/// intrinsics in pixels (0 when unknown).
+struct CameraSpec {
+  std::string name;
+  int width_px = 0;
+  int height_px = 0;
+  double px = 0.0, py = 0.0, u0 = 0.0, v0 = 0.0;
+};
+
+/// `dataset.json` of an episode dataset.
+struct DatasetInfo {
+  std::vector<std::string> object_classes;  ///< empty: the data set has no object head
+  std::vector<std::string> action_classes;  ///< empty: no action head
+  double fps = 30.0;                        ///< frame rate of every episode video
+  std::vector<CameraSpec> cameras;          ///< "scene" first; "wrist" optional
+  std::string source;                       ///< free text, e.g. "sim expert", "import"
+};
+
+/// One row of `frames.csv`: the labels of one frame.
+struct FrameLabels {
+  double t = 0.0;                  ///< time since the episode start (s)
+  std::string action;              ///< action class name; empty = unlabelled
+  std::string target_object;       ///< name of the target object; empty = none
+  std::string target_class;        ///< object class name of the target; empty = none
+  cv::Rect roi_px;                 ///< the target's image region; empty = none (whole frame)
+  std::vector<double> q;           ///< joint positions (rad)
+  std::vector<double> dq;          ///< joint velocities (rad/s)
+  std::array<double, 6> v_c{};     ///< commanded camera twist [v; w] (m/s, rad/s)
+  double gripper = 0.0;            ///< gripper command (0 open ... 1 closed)
+};
+
+/// An object of an episode.
+struct EpisodeObject {
+  std::string name;
+  std::string class_name;
+};
+
+/// `episode.json`.
+struct EpisodeInfo {
+  std::uint64_t seed = 0;
+  std::string scenario;
+  bool success = false;
+  std::vector<EpisodeObject> objects;
+  CameraSpec camera;  ///< the scene camera of this episode
+};
+
+/// Where a sample's pixels are and what its labels are.
+struct Sample {
+  int group = 0;              ///< the split unit: episode index, or image index
+  std::string file;           ///< image or video file; empty for in-memory images
+  int frame = -1;             ///< video frame index; -1 for a still image
+  int memory_index = -1;      ///< index into Dataset::images; -1 when on disk
+  cv::Rect roi;               ///< crop region in pixels; empty = the whole image
+  std::vector<int> labels;    ///< one per head of the data set; -1 = unlabelled
+};
+
+/// A labelled data set.
+struct Dataset {
+  std::string format;                 ///< "episodes", "imagefolder" or "cifar10"
+  std::filesystem::path root;
+  std::vector<HeadSpec> heads;        ///< the heads present, object first
+  std::vector<Sample> samples;
+  std::vector<cv::Mat> images;        ///< in-memory images (CIFAR-10), BGR 8-bit
+  /// Index of the head called `name`, or -1.
+  int head_index(const std::string& name) const;
+};
+
+/// How a data set is stored on disk.
+enum class DataFormat { kEpisodes, kImageFolder, kCifar10 };
+/// @throws std::invalid_argument for a name other than episodes, imagefolder, cifar10.
+DataFormat parse_data_format(const std::string& name);
+
+/// Which CIFAR-10 batches to read: data_batch_1..5 or test_batch.
+enum class Cifar10Part { kTrain, kTest };
+
+/// Reads `dataset.json`. @throws std::runtime_error naming the file and the bad field.
+DatasetInfo read_dataset_info(const std::filesystem::path& root);
+/// Writes `dataset.json` atomically (temporary file, then rename).
+void write_dataset_info(const std::filesystem::path& root, const DatasetInfo& info);
+/// Reads an episode's `frames.csv`. @throws std::runtime_error on a missing column, a short
+/// or malformed row, naming file and line.
+std::vector<FrameLabels> read_frames_csv(const std::filesystem::path& file);
+/// Reads an episode's `episode.json`.
+EpisodeInfo read_episode_info(const std::filesystem::path& file);
+
+/// The episode dataset of DESIGN.md: one sample per labelled frame of `scene.mp4`, its ROI
+/// from frames.csv. @throws std::runtime_error for a missing or malformed file, an unknown
+/// label, or no episodes.
+Dataset read_episode_dataset(const std::filesystem::path& root);
+/// `<root>/<class>/*.png|jpg|jpeg|bmp`, classes sorted by name, one object head; each image
+/// is its own split group. @throws std::runtime_error for an empty root or an empty class.
+Dataset read_image_folder(const std::filesystem::path& root);
+/// CIFAR-10's official binary batches (10000 records of 1 + 3072 bytes each), decoded into
+/// memory; class names from batches.meta.txt when present. Each image is its own group.
+/// @throws std::runtime_error for a missing batch or a file of the wrong length.
+Dataset read_cifar10(const std::filesystem::path& root, Cifar10Part part);
+/// Dispatches on `format`; CIFAR-10 reads the training batches unless `cifar_test`.
+Dataset read_dataset(const std::filesystem::path& root, DataFormat format,
+                     bool cifar_test = false);
+
+/// Sample indices of a train/validation split.
+struct Split {
+  std::vector<std::size_t> train;
+  std::vector<std::size_t> val;
+};
+/// Splits by group (episode), never by frame: a fixed-seed shuffle of the distinct groups,
+/// the first round(val_fraction * groups) of them (at least one when val_fraction > 0 and
+/// there are two groups or more) held out. Indices ascend within each part.
+Split split_by_group(const Dataset& data, double val_fraction, std::uint64_t seed);
+
+/// Per head, the number of samples of each class among `indices` (unlabelled ones skipped).
+std::vector<std::vector<std::size_t>> class_counts(const Dataset& data,
+                                                   const std::vector<std::size_t>& indices);
+
+}  // namespace vbc::policy

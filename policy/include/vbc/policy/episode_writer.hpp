@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// Streams one demonstration episode into an episode dataset (DESIGN.md "File formats"), one
+/// frame at a time, as `vbc collect` produces them. The episode appears whole or not at all:
+/// it is written into a hidden temporary folder and renamed to `episodes/<NNNNNN>/` by
+/// finish(); an unfinished writer removes its folder.
+
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+
+#include <opencv2/core.hpp>
+
+#include "vbc/policy/dataset.hpp"
+
+namespace vbc::policy {
+
+class EpisodeWriter {
+ public:
+  /// Opens the next episode of the dataset at `root`: creates `root` and writes
+  /// `dataset.json` from `info` when absent; otherwise checks that its class names equal
+  /// `info`'s. @throws std::runtime_error when they differ or a folder cannot be created.
+  EpisodeWriter(const std::filesystem::path& root, const DatasetInfo& info,
+                EpisodeInfo episode);
+  /// Removes the temporary folder unless finish() succeeded.
+  ~EpisodeWriter();
+  EpisodeWriter(const EpisodeWriter&) = delete;
+  EpisodeWriter& operator=(const EpisodeWriter&) = delete;
+
+  /// Appends one frame: the scene image (BGR 8-bit, the size of the first frame), its labels
+  /// and optionally the wrist image (then every frame must have one).
+  /// @throws std::invalid_argument for a frame of another size or type, a label that is not
+  /// a class of dataset.json, or joint vectors whose length changed.
+  void add_frame(const cv::Mat& scene_bgr, const FrameLabels& labels,
+                 const cv::Mat& wrist_bgr = cv::Mat());
+
+  /// Writes frames.csv and episode.json (with `success`), closes the videos and renames the
+  /// folder into place. @returns the episode folder. @throws std::runtime_error with no
+  /// frames or on a write error.
+  std::filesystem::path finish(bool success);
+
+  /// Frames added so far.
+  std::size_t frames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vbc::policy

@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// The one configuration of the policy component: model preset and input, preprocessing,
+/// augmentation and training. Every field has a documented default; validate() names the
+/// field, its value and the rule it breaks.
+
+#include <cstdint>
+#include <string>
+
+namespace vbc::policy {
+
+/// The network family.
+enum class Arch {
+  kFast,   ///< default: small input, batch normalisation, global average pooling, cross-entropy
+  kPaper,  ///< the reference: 2 conv + max-pool, flatten, dense 128, softmax, MSE on one-hot
+};
+
+/// "fast" or "paper".
+std::string arch_name(Arch arch);
+/// @throws std::invalid_argument for a name that is not "fast" or "paper".
+Arch parse_arch(const std::string& name);
+
+/// Random training-time augmentation of the (already cropped and resized) input.
+struct AugmentConfig {
+  bool enabled = true;          ///< off: training sees exactly what inference sees
+  int shift_px = 4;             ///< pad by this many pixels (replicated border), crop back at random
+  double rotation_deg = 5.0;    ///< uniform rotation in [-r, r] about the centre
+  double brightness = 0.15;     ///< additive, fraction of full scale, uniform in [-b, b]
+  double contrast = 0.15;       ///< multiplicative, uniform in [1 - c, 1 + c]
+  double saturation = 0.15;     ///< blend with grey, uniform in [1 - s, 1 + s]
+};
+
+enum class Optimizer { kAdam, kSgd };
+enum class LrSchedule {
+  kConstant,  ///< lr for every epoch
+  kCosine,    ///< cosine decay from lr to 1 % of lr over `epochs`
+  kStep,      ///< lr times 0.1 every `lr_step_epochs`
+};
+
+struct PolicyConfig {
+  // Model.
+  Arch arch = Arch::kFast;
+  /// Side of the square network input in pixels; 0 = the preset's default (fast 96,
+  /// paper 480). Must be a multiple of 8 (fast) or 4 (paper).
+  int input_size = 0;
+  /// Margin added on each side of the object's ROI before cropping, as a fraction of the
+  /// ROI's larger side; the crop is square and centred on the ROI.
+  double roi_margin = 0.15;
+
+  AugmentConfig augment;
+
+  // Training.
+  int epochs = 20;
+  int batch = 32;
+  Optimizer optimizer = Optimizer::kAdam;
+  double lr = 1e-3;               ///< initial learning rate
+  double momentum = 0.9;          ///< SGD only
+  double weight_decay = 1e-4;     ///< L2 penalty (Adam: coupled, as torch::optim::Adam)
+  LrSchedule schedule = LrSchedule::kCosine;
+  int lr_step_epochs = 10;        ///< kStep only
+  bool balance_classes = true;    ///< loss weights inversely proportional to class frequency
+  int early_stop_patience = 5;    ///< epochs without validation-loss improvement; 0 = off
+  double val_fraction = 0.2;      ///< fraction of episodes (groups) held out for validation
+  std::uint64_t seed = 1;         ///< drives initialisation, split, shuffling, augmentation
+  int threads = 0;                ///< CPU threads for LibTorch and the loader; 0 = all
+
+  /// The effective input size (resolves 0 to the preset default).
+  int effective_input_size() const;
+  /// The effective thread count (resolves 0 to std::thread::hardware_concurrency()).
+  int effective_threads() const;
+
+  /// @throws std::invalid_argument "PolicyConfig::batch = 0. Violated constraint: batch >= 1"
+  void validate() const;
+};
+
+}  // namespace vbc::policy

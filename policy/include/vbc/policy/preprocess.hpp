@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// What the network sees: a square crop around the object's ROI with a margin, resized to the
+/// model input, normalised per channel with the training split's mean and standard deviation;
+/// and training-time augmentation. Training and inference share these functions, so the two
+/// cannot drift apart.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vbc/policy/policy_config.hpp"
+
+namespace vbc::policy {
+
+/// Per-channel statistics of pixel values scaled to [0, 1], in RGB order (the network's).
+struct Normalisation {
+  std::array<float, 3> mean{0.5F, 0.5F, 0.5F};
+  std::array<float, 3> std{0.25F, 0.25F, 0.25F};
+};
+
+/// The square region cropped for `roi`: centred on it, side = larger ROI side * (1 + 2 margin).
+/// An empty roi means the whole image (then the region is the image itself, not square).
+cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size);
+
+/// Crops `image_bgr` (8-bit, 1, 3 or 4 channels) to crop_region(), padding with the replicated
+/// border where the region leaves the image, and resizes to size x size (area interpolation
+/// when shrinking, bilinear when enlarging). @returns BGR 8-bit.
+/// @throws std::invalid_argument for an empty image or a non-8-bit one.
+cv::Mat crop_to_input(const cv::Mat& image_bgr, const cv::Rect& roi, double margin, int size);
+
+/// Mean and standard deviation of every channel over all pixels of `images_bgr` (BGR 8-bit,
+/// any sizes); std is clamped to >= 1e-3. @throws std::invalid_argument when empty.
+Normalisation compute_normalisation(const std::vector<cv::Mat>& images_bgr);
+
+/// Writes `image_bgr` (8-bit BGR) as normalised RGB planes (C x H x W floats) to `dst`, which
+/// must hold 3 * rows * cols floats.
+void to_planar_rgb(const cv::Mat& image_bgr, const Normalisation& norm, float* dst);
+
+/// One random augmentation of `image_bgr` drawn from `seed` (same seed, same output): shift by
+/// up to shift_px (replicated border), rotation, brightness, contrast and saturation jitter.
+/// Returns the image unchanged when `config.enabled` is false.
+cv::Mat augment(const cv::Mat& image_bgr, const AugmentConfig& config, std::uint64_t seed);
+
+}  // namespace vbc::policy

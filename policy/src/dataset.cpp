@@ -1,0 +1,71 @@
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "vbc/policy/dataset.hpp"
+
+namespace vbc::policy {
+
+int Dataset::head_index(const std::string& name) const {
+  for (std::size_t i = 0; i < heads.size(); ++i) {
+    if (heads[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+DataFormat parse_data_format(const std::string& name) {
+  if (name == "episodes") return DataFormat::kEpisodes;
+  if (name == "imagefolder") return DataFormat::kImageFolder;
+  if (name == "cifar10") return DataFormat::kCifar10;
+  throw std::invalid_argument("unknown data format '" + name +
+                              "' (expected episodes, imagefolder or cifar10)");
+}
+
+Dataset read_dataset(const std::filesystem::path& root, DataFormat format, bool cifar_test) {
+  switch (format) {
+    case DataFormat::kEpisodes: return read_episode_dataset(root);
+    case DataFormat::kImageFolder: return read_image_folder(root);
+    case DataFormat::kCifar10:
+      return read_cifar10(root, cifar_test ? Cifar10Part::kTest : Cifar10Part::kTrain);
+  }
+  throw std::invalid_argument("read_dataset: bad format");
+}
+
+Split split_by_group(const Dataset& data, double val_fraction, std::uint64_t seed) {
+  std::set<int> distinct;
+  for (const auto& s : data.samples) distinct.insert(s.group);
+  std::vector<int> groups(distinct.begin(), distinct.end());
+  // std::shuffle's algorithm is implementation-defined; a hand-rolled Fisher-Yates over
+  // mt19937_64 keeps the split identical across standard libraries.
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = groups.size(); i > 1; --i) {
+    const std::size_t j = static_cast<std::size_t>(rng() % i);
+    std::swap(groups[i - 1], groups[j]);
+  }
+  std::size_t n_val = static_cast<std::size_t>(std::lround(val_fraction * groups.size()));
+  if (val_fraction > 0.0 && n_val == 0 && groups.size() >= 2) n_val = 1;
+  if (n_val >= groups.size() && groups.size() >= 1) n_val = groups.size() - 1;
+  const std::set<int> val_groups(groups.begin(), groups.begin() + static_cast<long>(n_val));
+  Split split;
+  for (std::size_t i = 0; i < data.samples.size(); ++i) {
+    (val_groups.count(data.samples[i].group) ? split.val : split.train).push_back(i);
+  }
+  return split;
+}
+
+std::vector<std::vector<std::size_t>> class_counts(const Dataset& data,
+                                                   const std::vector<std::size_t>& indices) {
+  std::vector<std::vector<std::size_t>> counts;
+  for (const auto& h : data.heads) counts.emplace_back(h.classes.size(), 0);
+  for (std::size_t i : indices) {
+    const auto& labels = data.samples.at(i).labels;
+    for (std::size_t h = 0; h < counts.size() && h < labels.size(); ++h) {
+      if (labels[h] >= 0) ++counts[h][static_cast<std::size_t>(labels[h])];
+    }
+  }
+  return counts;
+}
+
+}  // namespace vbc::policy

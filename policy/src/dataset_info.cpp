@@ -1,0 +1,126 @@
+// dataset.json and episode.json of the episode dataset (DESIGN.md "File formats").
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_write.hpp"
+#include "frames_csv.hpp"
+#include "vbc/policy/dataset.hpp"
+
+namespace vbc::policy {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json parse_json_file(const fs::path& file) {
+  const std::string text = detail::read_text(file);
+  try {
+    return json::parse(text);
+  } catch (const json::exception& e) {
+    throw std::runtime_error("'" + file.string() + "' is not valid JSON: " + e.what());
+  }
+}
+
+template <typename T>
+T field(const json& j, const char* key, const fs::path& file) {
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception& e) {
+    throw std::runtime_error("'" + file.string() + "': field '" + key + "' missing or of the " +
+                             "wrong type (" + e.what() + ")");
+  }
+}
+
+json camera_to_json(const CameraSpec& c) {
+  return {{"name", c.name}, {"width_px", c.width_px}, {"height_px", c.height_px},
+          {"px", c.px},     {"py", c.py},             {"u0", c.u0},
+          {"v0", c.v0}};
+}
+
+CameraSpec camera_from_json(const json& j, const fs::path& file) {
+  CameraSpec c;
+  c.name = field<std::string>(j, "name", file);
+  c.width_px = j.value("width_px", 0);
+  c.height_px = j.value("height_px", 0);
+  c.px = j.value("px", 0.0);
+  c.py = j.value("py", 0.0);
+  c.u0 = j.value("u0", 0.0);
+  c.v0 = j.value("v0", 0.0);
+  return c;
+}
+
+}  // namespace
+
+DatasetInfo read_dataset_info(const fs::path& root) {
+  const fs::path file = root / "dataset.json";
+  if (!fs::is_regular_file(file)) {
+    throw std::runtime_error("'" + root.string() + "' is not an episode dataset: no dataset.json");
+  }
+  const json j = parse_json_file(file);
+  if (!j.is_object()) throw std::runtime_error("'" + file.string() + "': not a JSON object");
+  DatasetInfo info;
+  const json classes = j.value("classes", json::object());
+  if (!classes.is_object()) {
+    throw std::runtime_error("'" + file.string() + "': field 'classes' must be an object");
+  }
+  try {
+    info.object_classes = classes.value(kObjectHead, std::vector<std::string>{});
+    info.action_classes = classes.value(kActionHead, std::vector<std::string>{});
+  } catch (const json::exception& e) {
+    throw std::runtime_error("'" + file.string() + "': 'classes' must map head names to lists " +
+                             "of strings (" + e.what() + ")");
+  }
+  if (info.object_classes.empty() && info.action_classes.empty()) {
+    throw std::runtime_error("'" + file.string() + "': no class names for any head");
+  }
+  info.fps = field<double>(j, "fps", file);
+  if (!(info.fps > 0.0)) throw std::runtime_error("'" + file.string() + "': fps must be > 0");
+  for (const auto& c : j.value("cameras", json::array())) info.cameras.push_back(camera_from_json(c, file));
+  info.source = j.value("source", std::string{});
+  return info;
+}
+
+void write_dataset_info(const fs::path& root, const DatasetInfo& info) {
+  json j;
+  j["format"] = "vbc-episodes";
+  j["version"] = 1;
+  j["classes"] = {{kObjectHead, info.object_classes}, {kActionHead, info.action_classes}};
+  j["fps"] = info.fps;
+  j["cameras"] = json::array();
+  for (const auto& c : info.cameras) j["cameras"].push_back(camera_to_json(c));
+  j["source"] = info.source;
+  fs::create_directories(root);
+  detail::write_text_atomically(root / "dataset.json", j.dump(2) + "\n");
+}
+
+EpisodeInfo read_episode_info(const fs::path& file) {
+  const json j = parse_json_file(file);
+  if (!j.is_object()) throw std::runtime_error("'" + file.string() + "': not a JSON object");
+  EpisodeInfo info;
+  info.seed = j.value("seed", std::uint64_t{0});
+  info.scenario = j.value("scenario", std::string{});
+  info.success = j.value("success", false);
+  for (const auto& o : j.value("objects", json::array())) {
+    info.objects.push_back({field<std::string>(o, "name", file), o.value("class", std::string{})});
+  }
+  if (j.contains("camera")) info.camera = camera_from_json(j["camera"], file);
+  return info;
+}
+
+namespace detail {
+std::string episode_info_json(const EpisodeInfo& info) {
+  json j;
+  j["seed"] = info.seed;
+  j["scenario"] = info.scenario;
+  j["success"] = info.success;
+  j["objects"] = json::array();
+  for (const auto& o : info.objects) j["objects"].push_back({{"name", o.name}, {"class", o.class_name}});
+  j["camera"] = camera_to_json(info.camera);
+  return j.dump(2) + "\n";
+}
+
+}  // namespace detail
+
+}  // namespace vbc::policy

@@ -1,0 +1,75 @@
+#include "vbc/policy/policy_config.hpp"
+
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace vbc::policy {
+
+std::string arch_name(Arch arch) { return arch == Arch::kPaper ? "paper" : "fast"; }
+
+Arch parse_arch(const std::string& name) {
+  if (name == "fast") return Arch::kFast;
+  if (name == "paper") return Arch::kPaper;
+  throw std::invalid_argument("unknown architecture '" + name + "' (expected fast or paper)");
+}
+
+int PolicyConfig::effective_input_size() const {
+  if (input_size != 0) return input_size;
+  return arch == Arch::kPaper ? 480 : 96;
+}
+
+int PolicyConfig::effective_threads() const {
+  if (threads > 0) return threads;
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+namespace {
+
+template <typename T>
+void require(bool ok, const char* field, T value, const char* constraint) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << "PolicyConfig::" << field << " = " << value << ". Violated constraint: " << constraint;
+  throw std::invalid_argument(msg.str());
+}
+
+}  // namespace
+
+void PolicyConfig::validate() const {
+  const int size = effective_input_size();
+  require(input_size >= 0, "input_size", input_size, "input_size >= 0");
+  if (arch == Arch::kFast) {
+    require(size >= 16 && size % 8 == 0, "input_size", size,
+            "input_size >= 16 and a multiple of 8 for arch fast");
+  } else {
+    require(size >= 8 && size % 4 == 0, "input_size", size,
+            "input_size >= 8 and a multiple of 4 for arch paper");
+  }
+  require(roi_margin >= 0.0 && roi_margin <= 2.0, "roi_margin", roi_margin,
+          "0 <= roi_margin <= 2");
+  require(augment.shift_px >= 0 && augment.shift_px <= size / 4, "augment.shift_px",
+          augment.shift_px, "0 <= augment.shift_px <= input_size / 4");
+  require(augment.rotation_deg >= 0.0 && augment.rotation_deg <= 45.0, "augment.rotation_deg",
+          augment.rotation_deg, "0 <= augment.rotation_deg <= 45");
+  require(augment.brightness >= 0.0 && augment.brightness < 1.0, "augment.brightness",
+          augment.brightness, "0 <= augment.brightness < 1");
+  require(augment.contrast >= 0.0 && augment.contrast < 1.0, "augment.contrast",
+          augment.contrast, "0 <= augment.contrast < 1");
+  require(augment.saturation >= 0.0 && augment.saturation < 1.0, "augment.saturation",
+          augment.saturation, "0 <= augment.saturation < 1");
+  require(epochs >= 1, "epochs", epochs, "epochs >= 1");
+  require(batch >= 1, "batch", batch, "batch >= 1");
+  require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");
+  require(momentum >= 0.0 && momentum < 1.0, "momentum", momentum, "0 <= momentum < 1");
+  require(weight_decay >= 0.0, "weight_decay", weight_decay, "weight_decay >= 0");
+  require(lr_step_epochs >= 1, "lr_step_epochs", lr_step_epochs, "lr_step_epochs >= 1");
+  require(early_stop_patience >= 0, "early_stop_patience", early_stop_patience,
+          "early_stop_patience >= 0");
+  require(val_fraction >= 0.0 && val_fraction < 1.0, "val_fraction", val_fraction,
+          "0 <= val_fraction < 1");
+  require(threads >= 0, "threads", threads, "threads >= 0");
+}
+
+}  // namespace vbc::policy

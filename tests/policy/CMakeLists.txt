@@ -1,0 +1,2 @@
+vbc_add_gtest(policy dataset LIBS vbc::policy LABELS unit)
+vbc_add_gtest(policy preprocess LIBS vbc::policy LABELS unit)

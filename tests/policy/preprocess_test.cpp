@@ -1,0 +1,80 @@
+#include "vbc/policy/preprocess.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+namespace vbc::policy {
+namespace {
+
+TEST(CropRegion, SquareCentredOnTheRoiWithTheMargin) {
+  // 40 x 20 ROI centred at (70, 40); margin 0.25 -> side 40 * 1.5 = 60.
+  EXPECT_EQ(crop_region({50, 30, 40, 20}, 0.25, {200, 100}), cv::Rect(40, 10, 60, 60));
+  EXPECT_EQ(crop_region({}, 0.25, {200, 100}), cv::Rect(0, 0, 200, 100));
+}
+
+TEST(CropToInput, CropsTheRoiAndPadsWithTheBorder) {
+  // Left half red, right half blue (BGR); an ROI on the left half gives a red crop.
+  cv::Mat img(100, 200, CV_8UC3, cv::Scalar(255, 0, 0));
+  img(cv::Rect(0, 0, 100, 100)).setTo(cv::Scalar(0, 0, 255));
+  const cv::Mat crop = crop_to_input(img, {20, 30, 30, 30}, 0.1, 16);
+  ASSERT_EQ(crop.size(), cv::Size(16, 16));
+  ASSERT_EQ(crop.type(), CV_8UC3);
+  EXPECT_EQ(cv::mean(crop), cv::Scalar(0, 0, 255, 0));
+  // An ROI at the top-left corner: the region leaves the image, the padding replicates it.
+  const cv::Mat corner = crop_to_input(img, {0, 0, 10, 10}, 0.5, 8);
+  EXPECT_EQ(cv::mean(corner), cv::Scalar(0, 0, 255, 0));
+  // Grey input becomes 3 channels.
+  const cv::Mat grey = crop_to_input(cv::Mat(10, 10, CV_8UC1, cv::Scalar(77)), {}, 0.0, 4);
+  EXPECT_EQ(grey.type(), CV_8UC3);
+  EXPECT_EQ(cv::mean(grey), cv::Scalar(77, 77, 77, 0));
+  EXPECT_THROW(crop_to_input(cv::Mat(), {}, 0.0, 4), std::invalid_argument);
+  EXPECT_THROW(crop_to_input(cv::Mat(4, 4, CV_32FC3), {}, 0.0, 4), std::invalid_argument);
+}
+
+TEST(Normalisation, MeanAndStdPerChannelInRgbOrder) {
+  // Two images: B always 0, G 0 and 255 (half each), R 51 (0.2).
+  cv::Mat a(4, 4, CV_8UC3, cv::Scalar(0, 0, 51));
+  cv::Mat b(4, 4, CV_8UC3, cv::Scalar(0, 255, 51));
+  const Normalisation n = compute_normalisation({a, b});
+  EXPECT_NEAR(n.mean[0], 0.2, 1e-6);   // R
+  EXPECT_NEAR(n.mean[1], 0.5, 1e-6);   // G
+  EXPECT_NEAR(n.mean[2], 0.0, 1e-6);   // B
+  EXPECT_NEAR(n.std[1], 0.5, 1e-6);
+  EXPECT_NEAR(n.std[0], 1e-3, 1e-7);   // clamped
+  std::vector<float> planes(3 * 16);
+  to_planar_rgb(b, n, planes.data());
+  EXPECT_NEAR(planes[0], (0.2 - 0.2) / 1e-3, 1e-3);      // R plane
+  EXPECT_NEAR(planes[16], (1.0 - 0.5) / 0.5, 1e-6);      // G plane
+  EXPECT_NEAR(planes[32], 0.0, 1e-6);                     // B plane
+  EXPECT_THROW(compute_normalisation({}), std::invalid_argument);
+}
+
+TEST(Augment, DeterministicPerSeedAndIdentityWhenDisabled) {
+  cv::Mat img(32, 32, CV_8UC3, cv::Scalar(30, 60, 90));
+  cv::circle(img, {16, 16}, 8, cv::Scalar(200, 100, 50), cv::FILLED);
+  AugmentConfig cfg;
+  const cv::Mat a = augment(img, cfg, 11);
+  const cv::Mat b = augment(img, cfg, 11);
+  const cv::Mat c = augment(img, cfg, 12);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_INF), 0.0);
+  cfg.enabled = false;
+  EXPECT_EQ(cv::norm(augment(img, cfg, 11), img, cv::NORM_INF), 0.0);
+  // Shift only: a pure integer translation of the disc.
+  cfg = AugmentConfig{};
+  cfg.rotation_deg = cfg.brightness = cfg.contrast = cfg.saturation = 0.0;
+  const cv::Mat s = augment(img, cfg, 3);
+  cv::Mat g0, g1;
+  cv::cvtColor(img, g0, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(s, g1, cv::COLOR_BGR2GRAY);
+  const cv::Moments a0 = cv::moments(g0 > 80, true), a1 = cv::moments(g1 > 80, true);
+  EXPECT_NEAR(a0.m00, a1.m00, 1.0);  // same area: shifting keeps the disc whole
+  const double dx = a1.m10 / a1.m00 - a0.m10 / a0.m00;
+  EXPECT_LE(std::abs(dx), cfg.shift_px + 1e-9);
+  EXPECT_NEAR(dx, std::round(dx), 1e-9);
+}
+
+}  // namespace
+}  // namespace vbc::policy

@@ -1,0 +1,121 @@
+#pragma once
+// Test support: small generated data sets of coloured shapes drawn with OpenCV at random
+// positions, sizes and colours, so the expected labels are known by construction.
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vbc/policy/episode_writer.hpp"
+
+namespace vbc::policy::testing {
+
+inline const std::vector<std::string> kShapeClasses = {"circle", "square", "triangle"};
+
+/// A fresh, empty temporary folder, removed by the destructor.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& tag) {
+    path = std::filesystem::temp_directory_path() /
+           ("vbc_policy_" + tag + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+inline int uniform_int(std::mt19937_64& rng, int lo, int hi) {
+  return lo + static_cast<int>(rng() % static_cast<std::uint64_t>(hi - lo + 1));
+}
+
+/// Draws shape `cls` (0 circle, 1 square, 2 triangle) of a random bright colour on `img` inside
+/// a random box of side in [min_side, max_side]; returns the box.
+inline cv::Rect draw_shape(cv::Mat& img, int cls, std::mt19937_64& rng, int min_side, int max_side) {
+  const int side = uniform_int(rng, min_side, max_side);
+  const int x = uniform_int(rng, 0, img.cols - side);
+  const int y = uniform_int(rng, 0, img.rows - side);
+  const cv::Scalar colour(uniform_int(rng, 60, 255), uniform_int(rng, 60, 255), uniform_int(rng, 60, 255));
+  const cv::Rect box(x, y, side, side);
+  if (cls == 0) {
+    cv::circle(img, {x + side / 2, y + side / 2}, side / 2, colour, cv::FILLED, cv::LINE_AA);
+  } else if (cls == 1) {
+    cv::rectangle(img, box, colour, cv::FILLED);
+  } else {
+    std::vector<cv::Point> tri = {{x + side / 2, y}, {x, y + side - 1}, {x + side - 1, y + side - 1}};
+    cv::fillConvexPoly(img, tri, colour, cv::LINE_AA);
+  }
+  return box;
+}
+
+/// A dark, slightly noisy background.
+inline cv::Mat background(int w, int h, std::mt19937_64& rng) {
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(uniform_int(rng, 0, 40), uniform_int(rng, 0, 40), uniform_int(rng, 0, 40)));
+  cv::Mat noise(h, w, CV_8UC3);
+  cv::theRNG().state = rng();
+  cv::randu(noise, 0, 20);
+  img += noise;
+  return img;
+}
+
+/// <root>/<class>/<i>.png, `per_class` images of size x size per shape class.
+inline void write_shape_folder(const std::filesystem::path& root, int per_class, int size,
+                               std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (std::size_t c = 0; c < kShapeClasses.size(); ++c) {
+    std::filesystem::create_directories(root / kShapeClasses[c]);
+    for (int i = 0; i < per_class; ++i) {
+      cv::Mat img = background(size, size, rng);
+      draw_shape(img, static_cast<int>(c), rng, size / 3, size - 2);
+      cv::imwrite((root / kShapeClasses[c] / (std::to_string(i) + ".png")).string(), img);
+    }
+  }
+}
+
+/// An episode dataset: each episode shows one shape (class = episode % 3) at a random place,
+/// labelled with actions "reach" for the first half of the frames, "grasp" after.
+inline void write_shape_episodes(const std::filesystem::path& root, int episodes, int frames,
+                                 std::uint64_t seed, int w = 96, int h = 72) {
+  DatasetInfo info;
+  info.object_classes = kShapeClasses;
+  info.action_classes = {"reach", "grasp"};
+  info.fps = 10.0;
+  info.cameras = {{"scene", w, h, 100.0, 100.0, w / 2.0, h / 2.0}};
+  info.source = "test shapes";
+  std::mt19937_64 rng(seed);
+  for (int e = 0; e < episodes; ++e) {
+    EpisodeInfo ep;
+    ep.seed = seed + static_cast<std::uint64_t>(e);
+    ep.scenario = "shapes";
+    ep.objects = {{"obj0", kShapeClasses[static_cast<std::size_t>(e % 3)]}};
+    ep.camera = info.cameras[0];
+    EpisodeWriter writer(root, info, ep);
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat img = background(w, h, rng);
+      const cv::Rect roi = draw_shape(img, e % 3, rng, h / 4, h / 2);
+      FrameLabels l;
+      l.t = f / info.fps;
+      l.action = f < frames / 2 ? "reach" : "grasp";
+      l.target_object = "obj0";
+      l.target_class = kShapeClasses[static_cast<std::size_t>(e % 3)];
+      l.roi_px = roi;
+      l.q = {0.1 * f, -0.2, 0.3};
+      l.dq = {0.1, 0.0, -0.05};
+      l.v_c = {0.01, 0.0, 0.0, 0.0, 0.0, 0.02};
+      l.gripper = f < frames / 2 ? 0.0 : 1.0;
+      writer.add_frame(img, l);
+    }
+    writer.finish(true);
+  }
+}
+
+}  // namespace vbc::policy::testing
