@@ -3,5 +3,10 @@
 # visp_robot, perception or policy.
 vbc_add_component(control
   SOURCES
+    src/command_limits.cpp
+    src/damped_inverse.cpp
+    src/desired_pose.cpp
     src/phase.cpp
+    src/servo_config.cpp
+    src/visual_servo.cpp
   PUBLIC_DEPS visp_core visp_visual_features visp_vs Eigen3::Eigen)
