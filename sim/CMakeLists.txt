@@ -4,6 +4,10 @@
 vbc_add_component(sim
   SOURCES
     src/arm_interface.cpp
+    src/sim_config.cpp
+    src/tag_texture.cpp
+    src/urdf_loader.cpp
+    src/world.cpp
   PUBLIC_DEPS visp_core opencv_core
   PRIVATE_DEPS SimTKsimbody SimTKmath SimTKcommon ${urdfdom_LIBRARIES} OpenGL::OpenGL
                OpenGL::EGL apriltag::apriltag)

@@ -1,0 +1,128 @@
+#pragma once
+/// @file
+/// The configuration of the simulated cell: arm, table, objects, bins and physics. One
+/// aggregate with documented defaults (SI units); validate() checks every field. YAML is
+/// parsed in app (scenario_file), never here.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+namespace vbc::sim {
+
+/// Linear RGB colour, each channel in [0, 1].
+using Rgb = std::array<double, 3>;
+
+/// An AprilTag printed on a face: family name of libapriltag ("tag36h11", ...), id, and the
+/// edge of its black square [m] (ViSP's tag size). The white border is drawn around it.
+struct TagConfig {
+  std::string family = "tag36h11";
+  int id = 0;
+  double size = 0.03;
+};
+
+/// The arm: a URDF and the names of its frames and gripper, the base pose, and joint control.
+struct ArmConfig {
+  std::string urdf_path;                  ///< required: path of the URDF file
+  vpHomogeneousMatrix w_M_b;              ///< base pose in the world (table top, z up)
+  std::string flange_link = "flange";     ///< link of frame e
+  std::string tcp_link = "tcp";           ///< link between the finger pads
+  std::string camera_link = "camera_link";  ///< link of the wrist camera frame c
+  std::string gripper_joint = "left_finger_joint";  ///< prismatic joint driving the gripper
+  /// Initial joint positions [rad] (size = arm joints; empty = all zero).
+  std::vector<double> q_initial = {0.0, -0.6, 1.6, -2.57, -1.5708, 0.0};
+  /// PD gains per arm joint [N m/rad], [N m s/rad] (notes/simbody.md §3).
+  std::vector<double> kp = {400, 400, 300, 60, 60, 30};
+  std::vector<double> kd = {40, 40, 30, 6, 6, 3};
+  double gripper_kp = 500;  ///< finger position gain [N/m]
+  double gripper_kd = 5;    ///< finger damping [N s/m]
+  double initial_gripper_opening = 0.08;  ///< [m] between the pads
+};
+
+/// Shapes of the free objects. Sizes (ObjectConfig::size) per shape:
+/// box (x, y, z extents); cylinder (diameter, -, height), axis z; sphere (diameter, -, -);
+/// pen (length, diameter, -): a cylinder lying along x.
+enum class ObjectShape { kBox, kCylinder, kSphere, kPen };
+
+/// One free object resting on the table, with a tag on its top face.
+struct ObjectConfig {
+  std::string name = "object";
+  std::string class_name = "box";  ///< the class it belongs to (its bin accepts this class)
+  ObjectShape shape = ObjectShape::kBox;
+  std::array<double, 3> size = {0.04, 0.04, 0.04};  ///< [m], see ObjectShape
+  double mass = 0.1;                                 ///< [kg]
+  double friction = 0.6;                             ///< Coulomb coefficient on the table
+  Rgb color = {0.8, 0.2, 0.2};
+  TagConfig tag;
+  /// Pose in the world. Use rest_pose() for a pose resting on the table.
+  vpHomogeneousMatrix w_M_o;
+};
+
+/// A bin: a tray standing on the table, open at the top, with its tag on the table in front
+/// of it (outside the walls, so contents never hide it).
+struct BinConfig {
+  std::string name = "bin";
+  std::vector<std::string> classes;  ///< object classes that belong in this bin
+  vpHomogeneousMatrix w_M_k;         ///< pose of the bin centre on the table, z up
+  std::array<double, 2> inner_size = {0.14, 0.14};  ///< inside dimensions x, y [m]
+  double wall_height = 0.04;                        ///< [m]
+  double wall_thickness = 0.008;                    ///< [m]
+  Rgb color = {0.25, 0.45, 0.3};
+  TagConfig tag;
+};
+
+/// The table top (world z = 0 is its surface) and the world reference tag lying on it.
+struct TableConfig {
+  std::array<double, 2> size = {1.2, 0.9};  ///< x, y [m]
+  std::array<double, 2> center = {0.3, 0.0};  ///< centre of the top in the world, x, y [m]
+  double thickness = 0.04;                    ///< [m]
+  Rgb color = {0.72, 0.66, 0.55};
+  cv::Mat texture;  ///< optional RGB texture (CV_8UC3) drawn over the top; empty = plain
+  TagConfig reference_tag = {"tag36h11", 100, 0.06};
+  vpHomogeneousMatrix w_M_r;  ///< pose of the reference tag in the world (on the top)
+};
+
+/// Grasp weld: enabled when the fingers close on an object between the pads.
+struct GraspConfig {
+  double max_center_offset = 0.015;  ///< |offset| of the object centre from the TCP along the
+                                     ///< finger axis and the pad normal plane [m]
+  double max_depth_offset = 0.03;    ///< |offset| along the approach (tcp z) [m]
+  double close_tolerance = 0.003;    ///< pads closer than object width + this = closed on it
+  double release_margin = 0.004;     ///< commanded opening > width + this releases [m]
+};
+
+/// The simulated cell. Defaults are the measured choices of notes/simbody.md.
+struct SimConfig {
+  ArmConfig arm;
+  TableConfig table;
+  std::vector<ObjectConfig> objects;
+  std::vector<BinConfig> bins;
+  GraspConfig grasp;
+  double gravity = 9.81;                ///< [m/s^2], along -z
+  double integrator_accuracy = 1e-4;    ///< RKMerson relative accuracy
+  double contact_stiffness = 1e6;       ///< compliant contact stiffness [Pa]
+  double contact_dissipation = 1.0;     ///< Hunt-Crossley dissipation [s/m]
+  double transition_velocity = 1e-3;    ///< stiction transition velocity [m/s]
+  double min_object_clearance = 0.01;   ///< min gap between object footprints [m]
+
+  /// @throws std::invalid_argument "SimConfig::objects[1].mass = -1. Violated constraint:
+  /// mass > 0" for the first field that breaks its rule, including overlapping objects.
+  void validate() const;
+};
+
+/// Radius of the footprint circle of an object on the table [m].
+double footprint_radius(const ObjectConfig& object);
+/// Height of the object's top face above its centre when resting upright [m].
+double half_height(const ObjectConfig& object);
+/// The pose resting on the table at (x, y) with yaw about z [rad].
+vpHomogeneousMatrix rest_pose(const ObjectConfig& object, double x, double y, double yaw);
+
+/// Shape names as used in scenario files: "box", "cylinder", "sphere", "pen".
+std::string shape_name(ObjectShape shape);
+/// @throws std::invalid_argument for an unknown name.
+ObjectShape parse_shape(const std::string& name);
+
+}  // namespace vbc::sim

@@ -1,0 +1,3 @@
+# sim tests: the arm (URDF loader, kinematics, joint control), the world (contact, grasp),
+# the renderer, bad input.
+vbc_add_gtest(sim arm LIBS vbc::sim ${urdfdom_LIBRARIES} LABELS unit)
