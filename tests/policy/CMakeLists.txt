@@ -1,2 +1,3 @@
 vbc_add_gtest(policy dataset LIBS vbc::policy LABELS unit)
 vbc_add_gtest(policy preprocess LIBS vbc::policy LABELS unit)
+vbc_add_gtest(policy model LIBS vbc::policy LABELS unit)

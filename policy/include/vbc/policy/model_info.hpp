@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// `model.json`: everything inference needs besides the ONNX graph (architecture, input
+/// size, ROI margin, normalisation, class names per head), plus the training summary.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vbc/policy/dataset.hpp"
+#include "vbc/policy/policy_config.hpp"
+#include "vbc/policy/preprocess.hpp"
+
+namespace vbc::policy {
+
+struct ModelInfo {
+  Arch arch = Arch::kFast;
+  int input_size = 96;
+  double roi_margin = 0.15;
+  Normalisation norm;
+  std::vector<HeadSpec> heads;  ///< in the order of the network's outputs
+  int epochs_trained = 0;
+  /// Validation accuracy per head after the last epoch (empty without a validation split).
+  std::vector<double> val_accuracy;
+};
+
+/// Reads `<dir>/model.json`. @throws std::runtime_error "model directory 'x' has no
+/// model.json" or naming the bad field.
+ModelInfo read_model_info(const std::filesystem::path& dir);
+/// The JSON text of model.json.
+std::string model_info_json(const ModelInfo& info);
+
+/// Parameters of a network: the paper preset has 9*3*32+32 + 9*32*64+64 +
+/// (input/4)^2*64*128+128 + sum_h (128*K_h+K_h), i.e. 545,098 at 32x32 with one 10-class head.
+std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes);
+
+}  // namespace vbc::policy

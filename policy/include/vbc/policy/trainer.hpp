@@ -1,0 +1,71 @@
+#pragma once
+/// @file
+/// Behaviour-cloning training in LibTorch (CPU, all threads), with a checkpoint each epoch
+/// and resume, and the export of the trained network to ONNX. The model directory receives
+/// model.onnx, model.json, checkpoint.pt, metrics.json and PNG plots (learning curves,
+/// confusion matrices). It is written as `<out>.partial/` and renamed to `<out>` only when
+/// everything is written, so a failed training leaves no partial model.
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vbc/policy/dataset.hpp"
+#include "vbc/policy/evaluation.hpp"
+#include "vbc/policy/policy_config.hpp"
+
+namespace vbc::policy {
+
+/// The figures of one epoch; per-head vectors follow the data set's heads.
+struct EpochMetrics {
+  int epoch = 0;  ///< 1-based
+  double lr = 0.0;
+  double train_loss = 0.0;
+  double val_loss = 0.0;             ///< 0 without a validation split
+  std::vector<double> train_accuracy;
+  std::vector<double> val_accuracy;  ///< empty without a validation split
+  double seconds = 0.0;
+};
+
+/// What the progress callback sees.
+struct TrainProgress {
+  enum class Stage { kDecoding, kTraining, kEpochEnd };
+  Stage stage = Stage::kDecoding;
+  int epoch = 0;            ///< 1-based, kTraining and kEpochEnd
+  int epochs = 0;
+  std::size_t done = 0;     ///< samples decoded or trained in this epoch
+  std::size_t total = 0;
+  double loss = 0.0;        ///< running mean training loss of the epoch
+  double accuracy = 0.0;    ///< running training accuracy of the first head
+  const EpochMetrics* metrics = nullptr;  ///< kEpochEnd only
+};
+using TrainCallback = std::function<void(const TrainProgress&)>;
+
+struct TrainResult {
+  std::filesystem::path model_dir;
+  std::vector<EpochMetrics> history;   ///< every epoch, resumed ones included
+  bool early_stopped = false;
+  std::vector<HeadReport> val_reports;  ///< final per-class metrics on the validation split
+  std::size_t parameters = 0;
+  std::size_t train_samples = 0, val_samples = 0;
+};
+
+/// Trains on `data` (split by group with cfg.val_fraction and cfg.seed) and writes the model
+/// directory `out_dir`. With `resume`, continues from the checkpoint in `<out>.partial/`
+/// (an interrupted run) or else `<out>/` up to cfg.epochs, with the checkpoint's own
+/// configuration (only epochs and threads are taken from cfg): the result equals an
+/// uninterrupted run bit for bit.
+/// @throws std::invalid_argument for a bad cfg; std::runtime_error for unusable data (no
+/// training samples, a head with one class), a missing or mismatched checkpoint.
+TrainResult train(const Dataset& data, const PolicyConfig& cfg,
+                  const std::filesystem::path& out_dir, bool resume,
+                  const TrainCallback& progress = {});
+
+/// Writes model.onnx and model.json into `out_dir` (created) from a checkpoint.pt alone.
+/// @throws std::runtime_error for an unreadable checkpoint.
+void export_checkpoint(const std::filesystem::path& checkpoint,
+                       const std::filesystem::path& out_dir);
+
+}  // namespace vbc::policy

@@ -1,0 +1,91 @@
+#include "vbc/policy/model_info.hpp"
+
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_write.hpp"
+#include "model_json.hpp"
+
+namespace vbc::policy {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+ModelInfo read_model_info(const fs::path& dir) {
+  const fs::path file = dir / "model.json";
+  if (!fs::is_regular_file(file)) {
+    throw std::runtime_error("model directory '" + dir.string() + "' has no model.json");
+  }
+  return detail::parse_model_info(detail::read_text(file), file.string());
+}
+
+namespace detail {
+
+ModelInfo parse_model_info(const std::string& text, const std::string& where) {
+  try {
+    const json j = json::parse(text);
+    ModelInfo info;
+    info.arch = parse_arch(j.at("arch").get<std::string>());
+    info.input_size = j.at("input_size").get<int>();
+    info.roi_margin = j.at("roi_margin").get<double>();
+    const auto& n = j.at("normalisation");
+    info.norm.mean = n.at("mean").get<std::array<float, 3>>();
+    info.norm.std = n.at("std").get<std::array<float, 3>>();
+    for (const auto& h : j.at("heads")) {
+      info.heads.push_back({h.at("name").get<std::string>(), h.at("classes").get<std::vector<std::string>>()});
+      if (info.heads.back().classes.size() < 2) throw std::runtime_error("a head needs >= 2 classes");
+    }
+    if (info.heads.empty()) throw std::runtime_error("no heads");
+    if (info.input_size < 8) throw std::runtime_error("input_size < 8");
+    for (float s : info.norm.std) {
+      if (!(s > 0.0F)) throw std::runtime_error("normalisation std must be > 0");
+    }
+    if (j.contains("training")) {
+      info.epochs_trained = j["training"].value("epochs_trained", 0);
+      info.val_accuracy = j["training"].value("val_accuracy", std::vector<double>{});
+    }
+    return info;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("'" + where + "' is malformed: " + e.what());
+  }
+}
+
+}  // namespace detail
+
+std::string model_info_json(const ModelInfo& info) {
+  json j;
+  j["format"] = "vbc-policy";
+  j["version"] = 1;
+  j["arch"] = arch_name(info.arch);
+  j["input_size"] = info.input_size;
+  j["input"] = {{"layout", "NCHW"}, {"channels", "RGB"}, {"scale", "x / 255"},
+                {"crop", "square around the ROI, side = max(w, h) * (1 + 2 roi_margin)"}};
+  j["roi_margin"] = info.roi_margin;
+  j["normalisation"] = {{"mean", info.norm.mean}, {"std", info.norm.std}};
+  j["heads"] = json::array();
+  for (const auto& h : info.heads) j["heads"].push_back({{"name", h.name}, {"classes", h.classes}, {"output", h.name}});
+  j["training"] = {{"epochs_trained", info.epochs_trained}, {"val_accuracy", info.val_accuracy}};
+  return j.dump(2) + "\n";
+}
+
+std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes) {
+  std::size_t n = 0;
+  std::size_t features = 0;
+  if (arch == Arch::kPaper) {
+    const auto s = static_cast<std::size_t>(input_size / 4);
+    n += 3 * 3 * 3 * 32 + 32;
+    n += 3 * 3 * 32 * 64 + 64;
+    n += s * s * 64 * 128 + 128;
+    features = 128;
+  } else {
+    // Convolutions without bias, each followed by batch normalisation (scale and shift).
+    const std::size_t ch[] = {3, 16, 32, 64, 128};
+    for (int i = 0; i < 4; ++i) n += 9 * ch[i] * ch[i + 1] + 2 * ch[i + 1];
+    features = 128;
+  }
+  for (int k : head_classes) n += features * static_cast<std::size_t>(k) + static_cast<std::size_t>(k);
+  return n;
+}
+
+}  // namespace vbc::policy

@@ -1,0 +1,525 @@
+// The training loop (LibTorch), its checkpoint and resume, and the model directory.
+#include "vbc/policy/trainer.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "atomic_write.hpp"
+#include "plots.hpp"
+#include "torch_net.hpp"
+#include "vbc/policy/loader.hpp"
+#include "vbc/policy/model_info.hpp"
+
+namespace vbc::policy {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using detail::PolicyNet;
+
+namespace {
+
+// ---- configuration and state as JSON (in the checkpoint) -------------------------------------
+
+json config_to_json(const PolicyConfig& c) {
+  return {{"arch", arch_name(c.arch)},
+          {"input_size", c.effective_input_size()},
+          {"roi_margin", c.roi_margin},
+          {"augment", {{"enabled", c.augment.enabled}, {"shift_px", c.augment.shift_px},
+                       {"rotation_deg", c.augment.rotation_deg}, {"brightness", c.augment.brightness},
+                       {"contrast", c.augment.contrast}, {"saturation", c.augment.saturation}}},
+          {"epochs", c.epochs}, {"batch", c.batch},
+          {"optimizer", c.optimizer == Optimizer::kSgd ? "sgd" : "adam"},
+          {"lr", c.lr}, {"momentum", c.momentum}, {"weight_decay", c.weight_decay},
+          {"schedule", c.schedule == LrSchedule::kCosine ? "cosine" : (c.schedule == LrSchedule::kStep ? "step" : "constant")},
+          {"lr_step_epochs", c.lr_step_epochs}, {"balance_classes", c.balance_classes},
+          {"early_stop_patience", c.early_stop_patience}, {"val_fraction", c.val_fraction},
+          {"seed", c.seed}};
+}
+
+PolicyConfig config_from_json(const json& j) {
+  PolicyConfig c;
+  c.arch = parse_arch(j.at("arch").get<std::string>());
+  c.input_size = j.at("input_size").get<int>();
+  c.roi_margin = j.at("roi_margin").get<double>();
+  const json& a = j.at("augment");
+  c.augment.enabled = a.at("enabled").get<bool>();
+  c.augment.shift_px = a.at("shift_px").get<int>();
+  c.augment.rotation_deg = a.at("rotation_deg").get<double>();
+  c.augment.brightness = a.at("brightness").get<double>();
+  c.augment.contrast = a.at("contrast").get<double>();
+  c.augment.saturation = a.at("saturation").get<double>();
+  c.epochs = j.at("epochs").get<int>();
+  c.batch = j.at("batch").get<int>();
+  c.optimizer = j.at("optimizer").get<std::string>() == "sgd" ? Optimizer::kSgd : Optimizer::kAdam;
+  c.lr = j.at("lr").get<double>();
+  c.momentum = j.at("momentum").get<double>();
+  c.weight_decay = j.at("weight_decay").get<double>();
+  const std::string s = j.at("schedule").get<std::string>();
+  c.schedule = s == "cosine" ? LrSchedule::kCosine : (s == "step" ? LrSchedule::kStep : LrSchedule::kConstant);
+  c.lr_step_epochs = j.at("lr_step_epochs").get<int>();
+  c.balance_classes = j.at("balance_classes").get<bool>();
+  c.early_stop_patience = j.at("early_stop_patience").get<int>();
+  c.val_fraction = j.at("val_fraction").get<double>();
+  c.seed = j.at("seed").get<std::uint64_t>();
+  return c;
+}
+
+json epoch_to_json(const EpochMetrics& m) {
+  return {{"epoch", m.epoch}, {"lr", m.lr}, {"train_loss", m.train_loss}, {"val_loss", m.val_loss},
+          {"train_accuracy", m.train_accuracy}, {"val_accuracy", m.val_accuracy}, {"seconds", m.seconds}};
+}
+
+EpochMetrics epoch_from_json(const json& j) {
+  EpochMetrics m;
+  m.epoch = j.at("epoch").get<int>();
+  m.lr = j.at("lr").get<double>();
+  m.train_loss = j.at("train_loss").get<double>();
+  m.val_loss = j.at("val_loss").get<double>();
+  m.train_accuracy = j.at("train_accuracy").get<std::vector<double>>();
+  m.val_accuracy = j.at("val_accuracy").get<std::vector<double>>();
+  m.seconds = j.at("seconds").get<double>();
+  return m;
+}
+
+json report_to_json(const HeadReport& r) {
+  return {{"name", r.name}, {"classes", r.classes}, {"samples", r.samples}, {"accuracy", r.accuracy},
+          {"precision", r.precision}, {"recall", r.recall}, {"confusion", r.confusion}};
+}
+
+// ---- schedule, shuffling, losses ---------------------------------------------------------------
+
+double lr_at(const PolicyConfig& c, int epoch0) {
+  switch (c.schedule) {
+    case LrSchedule::kConstant: return c.lr;
+    case LrSchedule::kStep: return c.lr * std::pow(0.1, epoch0 / c.lr_step_epochs);
+    case LrSchedule::kCosine: {
+      const double lo = 0.01 * c.lr;
+      return lo + (c.lr - lo) * 0.5 * (1.0 + std::cos(M_PI * epoch0 / c.epochs));
+    }
+  }
+  return c.lr;
+}
+
+std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoch) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(augmentation_seed(seed, epoch, std::numeric_limits<std::size_t>::max()));
+  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[static_cast<std::size_t>(rng() % i)]);
+  return order;
+}
+
+// Loss of one head over a batch; unlabelled samples (-1) do not count. `weights` per class.
+torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Tensor& target,
+                        const torch::Tensor& weights) {
+  const torch::Tensor mask = target.ge(0);
+  if (mask.sum().item<std::int64_t>() == 0) return torch::zeros({});
+  const torch::Tensor safe = target.clamp_min(0);
+  const torch::Tensor w = weights.index_select(0, safe) * mask.to(torch::kFloat32);
+  torch::Tensor per_sample;
+  if (arch == Arch::kPaper) {
+    // The reference: mean squared error between the softmax and the one-hot label.
+    const torch::Tensor onehot = torch::one_hot(safe, logits.size(1)).to(torch::kFloat32);
+    per_sample = (torch::softmax(logits, 1) - onehot).pow(2).mean(1);
+  } else {
+    per_sample = -torch::log_softmax(logits, 1).gather(1, safe.unsqueeze(1)).squeeze(1);
+  }
+  return (per_sample * w).sum() / w.sum();
+}
+
+struct Labels {
+  std::vector<std::vector<std::int64_t>> per_head;  // [head][row]
+};
+
+Labels gather_labels(const Dataset& data, const std::vector<std::size_t>& indices) {
+  Labels l;
+  l.per_head.assign(data.heads.size(), {});
+  for (std::size_t i : indices) {
+    for (std::size_t h = 0; h < data.heads.size(); ++h) l.per_head[h].push_back(data.samples[i].labels[h]);
+  }
+  return l;
+}
+
+torch::Tensor batch_targets(const Labels& labels, std::size_t head, const std::vector<std::size_t>& rows) {
+  std::vector<std::int64_t> t;
+  t.reserve(rows.size());
+  for (std::size_t r : rows) t.push_back(labels.per_head[head][r]);
+  return torch::tensor(t, torch::kLong);
+}
+
+struct PassResult {
+  double loss = 0.0;
+  std::vector<double> accuracy;
+  std::vector<std::vector<int>> predicted;  // [head][row], evaluation passes only
+};
+
+// Validation: no augmentation, no gradient, batch-norm statistics frozen.
+PassResult evaluate_pass(PolicyNet& net, Arch arch, const std::vector<cv::Mat>& inputs, const Labels& labels,
+                         const std::vector<torch::Tensor>& weights, const Normalisation& norm, int batch) {
+  torch::NoGradGuard no_grad;
+  net->eval();
+  const std::size_t heads = labels.per_head.size();
+  PassResult r;
+  r.predicted.assign(heads, std::vector<int>(inputs.size(), -1));
+  std::vector<std::size_t> order(inputs.size());
+  std::iota(order.begin(), order.end(), 0);
+  AugmentConfig none;
+  none.enabled = false;
+  BatchPrefetcher pf(inputs, order, batch, norm, none, 0, 0);
+  Batch b;
+  double loss_sum = 0.0;
+  std::size_t n = 0;
+  std::vector<std::size_t> correct(heads, 0), labelled(heads, 0);
+  const int s = inputs.empty() ? 0 : inputs[0].rows;
+  while (pf.next(b)) {
+    const auto count = static_cast<std::int64_t>(b.rows.size());
+    const auto x = torch::from_blob(b.inputs.data(), {count, 3, s, s}, torch::kFloat32);
+    const auto logits = net->forward(x);
+    torch::Tensor loss = torch::zeros({});
+    for (std::size_t h = 0; h < heads; ++h) {
+      const auto target = batch_targets(labels, h, b.rows);
+      loss = loss + head_loss(arch, logits[h], target, weights[h]);
+      const auto pred = logits[h].argmax(1);
+      const auto* p = pred.data_ptr<std::int64_t>();
+      const auto* t = target.data_ptr<std::int64_t>();
+      for (std::int64_t i = 0; i < count; ++i) {
+        r.predicted[h][b.rows[static_cast<std::size_t>(i)]] = static_cast<int>(p[i]);
+        if (t[i] < 0) continue;
+        ++labelled[h];
+        if (p[i] == t[i]) ++correct[h];
+      }
+    }
+    loss_sum += loss.item<double>() * static_cast<double>(count);
+    n += static_cast<std::size_t>(count);
+  }
+  r.loss = n ? loss_sum / static_cast<double>(n) : 0.0;
+  for (std::size_t h = 0; h < heads; ++h) r.accuracy.push_back(labelled[h] ? static_cast<double>(correct[h]) / labelled[h] : 0.0);
+  return r;
+}
+
+std::unique_ptr<torch::optim::Optimizer> make_optimizer(PolicyNet& net, const PolicyConfig& c) {
+  if (c.optimizer == Optimizer::kSgd) {
+    return std::make_unique<torch::optim::SGD>(
+        net->parameters(), torch::optim::SGDOptions(c.lr).momentum(c.momentum).weight_decay(c.weight_decay));
+  }
+  return std::make_unique<torch::optim::Adam>(net->parameters(),
+                                              torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
+}
+
+void replace_directory(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(to)) {
+    old = to.parent_path() / (to.filename().string() + ".old-" + std::to_string(::getpid()));
+    fs::remove_all(old, ec);
+    fs::rename(to, old, ec);
+    if (ec) throw std::runtime_error("cannot replace '" + to.string() + "': " + ec.message());
+  }
+  fs::rename(from, to, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, to, ec);
+    throw std::runtime_error("cannot move the trained model to '" + to.string() + "': " + ec.message());
+  }
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& info) {
+  detail::write_text_atomically(dir / "model.onnx", detail::export_onnx(net, info));
+  detail::write_text_atomically(dir / "model.json", model_info_json(info));
+}
+
+}  // namespace
+
+TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::path& out_dir, bool resume,
+                  const TrainCallback& progress) {
+  PolicyConfig cfg = cfg_in;
+  fs::path out = out_dir;
+  if (!out.has_filename()) out = out.parent_path();  // "models/x/" -> "models/x"
+  const fs::path work = out.parent_path() / (out.filename().string() + ".partial");
+
+  // ---- resume: the checkpoint's configuration, the caller's epochs and threads ----
+  json state;
+  fs::path checkpoint;
+  if (resume) {
+    for (const fs::path& dir : {work, out}) {
+      if (fs::is_regular_file(dir / "checkpoint.pt")) { checkpoint = dir / "checkpoint.pt"; break; }
+    }
+    if (checkpoint.empty()) {
+      throw std::runtime_error("--resume: no checkpoint.pt in '" + work.string() + "' or '" + out.string() + "'");
+    }
+    try {
+      state = json::parse(detail::read_checkpoint_state(checkpoint));
+      cfg = config_from_json(state.at("config"));
+    } catch (const json::exception& e) {
+      throw std::runtime_error("'" + checkpoint.string() + "': malformed training state: " + e.what());
+    }
+    cfg.epochs = cfg_in.epochs > 0 ? cfg_in.epochs : cfg.epochs;
+    cfg.threads = cfg_in.threads;
+  }
+  cfg.validate();
+  if (data.heads.empty()) throw std::runtime_error("the data set has no label head");
+  for (const auto& h : data.heads) {
+    if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");
+  }
+  const int size = cfg.effective_input_size();
+  const int threads = cfg.effective_threads();
+  // Debian's LibTorch starts with one thread unless told otherwise.
+  at::set_num_threads(threads);
+
+  ModelInfo info;
+  info.arch = cfg.arch;
+  info.input_size = size;
+  info.roi_margin = cfg.roi_margin;
+  info.heads = data.heads;
+  if (resume) {
+    const ModelInfo stored = detail::checkpoint_model_info(state.dump(), checkpoint.string());
+    if (stored.heads != data.heads) {
+      throw std::runtime_error("'" + checkpoint.string() + "' was trained on other heads or class names than this data set");
+    }
+    info.norm = stored.norm;
+  }
+
+  // ---- data ----
+  const Split split = split_by_group(data, cfg.val_fraction, cfg.seed);
+  if (split.train.empty()) throw std::runtime_error("no training samples after the split");
+  auto decode_progress = [&](std::size_t done, std::size_t total) {
+    if (progress) {
+      TrainProgress p;
+      p.stage = TrainProgress::Stage::kDecoding;
+      p.done = done;
+      p.total = total;
+      progress(p);
+    }
+  };
+  std::vector<std::size_t> all = split.train;
+  all.insert(all.end(), split.val.begin(), split.val.end());
+  std::vector<cv::Mat> decoded = load_inputs(data, all, size, cfg.roi_margin, threads, decode_progress);
+  const std::vector<cv::Mat> train_inputs(decoded.begin(), decoded.begin() + static_cast<long>(split.train.size()));
+  const std::vector<cv::Mat> val_inputs(decoded.begin() + static_cast<long>(split.train.size()), decoded.end());
+  decoded.clear();
+  if (!resume) info.norm = compute_normalisation(train_inputs);
+  const Labels train_labels = gather_labels(data, split.train);
+  const Labels val_labels = gather_labels(data, split.val);
+  const auto counts = class_counts(data, split.train);
+
+  // Class weights n / (K * n_k): every class contributes equally to the loss.
+  std::vector<torch::Tensor> weights;
+  for (std::size_t h = 0; h < data.heads.size(); ++h) {
+    const std::size_t k = data.heads[h].classes.size();
+    std::size_t n = 0;
+    for (auto c : counts[h]) n += c;
+    std::vector<float> w(k, 1.0F);
+    if (cfg.balance_classes) {
+      for (std::size_t c = 0; c < k; ++c) {
+        w[c] = counts[h][c] ? static_cast<float>(n) / static_cast<float>(k * counts[h][c]) : 0.0F;
+      }
+    }
+    weights.push_back(torch::tensor(w));
+  }
+
+  // ---- network, optimiser, state ----
+  torch::manual_seed(cfg.seed);
+  PolicyNet net(cfg.arch, size, data.heads);
+  auto optimizer = make_optimizer(net, cfg);
+  TrainResult result;
+  result.parameters = detail::count_parameters(net);
+  result.train_samples = split.train.size();
+  result.val_samples = split.val.size();
+  int start = 0;
+  double best_val = std::numeric_limits<double>::infinity();
+  int bad_epochs = 0;
+  if (resume) {
+    detail::load_checkpoint(checkpoint, net, optimizer.get());
+    start = state.at("epoch").get<int>();
+    for (const auto& m : state.at("history")) result.history.push_back(epoch_from_json(m));
+    best_val = state.at("best_val_loss").is_null() ? best_val : state.at("best_val_loss").get<double>();
+    bad_epochs = state.at("bad_epochs").get<int>();
+    if (state.at("early_stopped").get<bool>()) {
+      throw std::runtime_error("'" + checkpoint.string() + "' stopped early at epoch " + std::to_string(start) +
+                               "; there is nothing to resume");
+    }
+    if (start >= cfg.epochs) {
+      throw std::runtime_error("'" + checkpoint.string() + "' has " + std::to_string(start) +
+                               " epochs already; ask for more with --epochs");
+    }
+  }
+
+  std::error_code ec;
+  if (!(resume && checkpoint.parent_path() == work)) fs::remove_all(work, ec);
+  fs::create_directories(work);
+  bool checkpoint_written = resume && checkpoint.parent_path() == work;
+
+  try {
+    PassResult val;
+    for (int epoch = start + 1; epoch <= cfg.epochs; ++epoch) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const double lr = lr_at(cfg, epoch - 1);
+      for (auto& g : optimizer->param_groups()) g.options().set_lr(lr);
+      net->train();
+      BatchPrefetcher pf(train_inputs, epoch_order(train_inputs.size(), cfg.seed, epoch), cfg.batch, info.norm,
+                         cfg.augment, cfg.seed, epoch);
+      Batch b;
+      double loss_sum = 0.0;
+      std::size_t seen = 0;
+      std::vector<std::size_t> correct(data.heads.size(), 0), labelled(data.heads.size(), 0);
+      while (pf.next(b)) {
+        const auto count = static_cast<std::int64_t>(b.rows.size());
+        const auto x = torch::from_blob(b.inputs.data(), {count, 3, size, size}, torch::kFloat32);
+        optimizer->zero_grad();
+        const auto logits = net->forward(x);
+        torch::Tensor loss = torch::zeros({});
+        for (std::size_t h = 0; h < data.heads.size(); ++h) {
+          const auto target = batch_targets(train_labels, h, b.rows);
+          loss = loss + head_loss(cfg.arch, logits[h], target, weights[h]);
+          const auto pred = logits[h].argmax(1);
+          labelled[h] += static_cast<std::size_t>(target.ge(0).sum().item<std::int64_t>());
+          correct[h] += static_cast<std::size_t>(pred.eq(target).sum().item<std::int64_t>());
+        }
+        loss.backward();
+        optimizer->step();
+        const double l = loss.item<double>();
+        if (!std::isfinite(l)) {
+          throw std::runtime_error("training diverged at epoch " + std::to_string(epoch) +
+                                   " (loss " + std::to_string(l) + "); lower --lr");
+        }
+        loss_sum += l * static_cast<double>(count);
+        seen += static_cast<std::size_t>(count);
+        if (progress) {
+          TrainProgress p;
+          p.stage = TrainProgress::Stage::kTraining;
+          p.epoch = epoch;
+          p.epochs = cfg.epochs;
+          p.done = seen;
+          p.total = train_inputs.size();
+          p.loss = loss_sum / static_cast<double>(seen);
+          p.accuracy = labelled[0] ? static_cast<double>(correct[0]) / labelled[0] : 0.0;
+          progress(p);
+        }
+      }
+      EpochMetrics m;
+      m.epoch = epoch;
+      m.lr = lr;
+      m.train_loss = loss_sum / static_cast<double>(seen);
+      for (std::size_t h = 0; h < data.heads.size(); ++h) {
+        m.train_accuracy.push_back(labelled[h] ? static_cast<double>(correct[h]) / labelled[h] : 0.0);
+      }
+      if (!val_inputs.empty()) {
+        val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, weights, info.norm, cfg.batch);
+        m.val_loss = val.loss;
+        m.val_accuracy = val.accuracy;
+        if (m.val_loss < best_val) {
+          best_val = m.val_loss;
+          bad_epochs = 0;
+        } else {
+          ++bad_epochs;
+        }
+        result.early_stopped = cfg.early_stop_patience > 0 && bad_epochs >= cfg.early_stop_patience;
+      }
+      m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      result.history.push_back(m);
+
+      // Checkpoint, then report: a callback that aborts leaves a resumable checkpoint.
+      info.epochs_trained = epoch;
+      json s;
+      s["config"] = config_to_json(cfg);
+      s["model"] = json::parse(model_info_json(info));
+      s["epoch"] = epoch;
+      s["history"] = json::array();
+      for (const auto& e : result.history) s["history"].push_back(epoch_to_json(e));
+      s["best_val_loss"] = std::isfinite(best_val) ? json(best_val) : json(nullptr);
+      s["bad_epochs"] = bad_epochs;
+      s["early_stopped"] = result.early_stopped;
+      detail::save_checkpoint(work / "checkpoint.pt", net, optimizer.get(), s.dump());
+      checkpoint_written = true;
+      if (progress) {
+        TrainProgress p;
+        p.stage = TrainProgress::Stage::kEpochEnd;
+        p.epoch = epoch;
+        p.epochs = cfg.epochs;
+        p.done = p.total = train_inputs.size();
+        p.loss = m.train_loss;
+        p.accuracy = m.train_accuracy[0];
+        p.metrics = &result.history.back();
+        progress(p);
+      }
+      if (result.early_stopped) break;
+    }
+
+    // ---- the model directory ----
+    if (!val_inputs.empty()) {
+      // A resumed run that had nothing left to train has no fresh validation pass.
+      if (val.predicted.empty()) val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, weights, info.norm, cfg.batch);
+      for (std::size_t h = 0; h < data.heads.size(); ++h) {
+        std::vector<int> truth(val_labels.per_head[h].begin(), val_labels.per_head[h].end());
+        result.val_reports.push_back(make_head_report(data.heads[h].name, data.heads[h].classes, truth, val.predicted[h]));
+      }
+      info.val_accuracy = result.history.back().val_accuracy;
+    }
+    info.epochs_trained = result.history.back().epoch;
+    write_model_files(work, net, info);
+
+    json metrics;
+    metrics["arch"] = arch_name(cfg.arch);
+    metrics["parameters"] = result.parameters;
+    metrics["config"] = config_to_json(cfg);
+    metrics["samples"] = {{"train", split.train.size()}, {"val", split.val.size()}};
+    json cc = json::object();
+    const auto val_counts = class_counts(data, split.val);
+    for (std::size_t h = 0; h < data.heads.size(); ++h) {
+      cc[data.heads[h].name] = {{"classes", data.heads[h].classes}, {"train", counts[h]}, {"val", val_counts[h]}};
+    }
+    metrics["class_counts"] = cc;
+    metrics["heads"] = json::array();
+    for (const auto& h : data.heads) metrics["heads"].push_back(h.name);
+    metrics["epochs"] = json::array();
+    for (const auto& e : result.history) metrics["epochs"].push_back(epoch_to_json(e));
+    metrics["early_stopped"] = result.early_stopped;
+    metrics["validation"] = json::array();
+    for (const auto& r : result.val_reports) metrics["validation"].push_back(report_to_json(r));
+    detail::write_text_atomically(work / "metrics.json", metrics.dump(2) + "\n");
+
+    std::vector<std::string> names;
+    for (const auto& h : data.heads) names.push_back(h.name);
+    if (!cv::imwrite((work / "learning_curves.png").string(), detail::plot_learning_curves(result.history, names))) {
+      throw std::runtime_error("cannot write learning_curves.png");
+    }
+    for (const auto& r : result.val_reports) {
+      if (!cv::imwrite((work / ("confusion_" + r.name + ".png")).string(), detail::plot_confusion(r))) {
+        throw std::runtime_error("cannot write confusion_" + r.name + ".png");
+      }
+    }
+    replace_directory(work, out);
+  } catch (...) {
+    // Keep a written checkpoint (the run can be resumed), never a model: model.onnx and
+    // model.json only ever appear in `out` by the final rename.
+    if (checkpoint_written) {
+      fs::remove(work / "model.onnx", ec);
+      fs::remove(work / "model.json", ec);
+    } else {
+      fs::remove_all(work, ec);
+    }
+    throw;
+  }
+  result.model_dir = out;
+  return result;
+}
+
+void export_checkpoint(const fs::path& checkpoint, const fs::path& out_dir) {
+  const std::string state = detail::read_checkpoint_state(checkpoint);
+  const ModelInfo info = detail::checkpoint_model_info(state, checkpoint.string());
+  PolicyNet net(info.arch, info.input_size, info.heads);
+  detail::load_checkpoint(checkpoint, net, nullptr);
+  net->eval();
+  fs::create_directories(out_dir);
+  write_model_files(out_dir, net, info);
+}
+
+}  // namespace vbc::policy
