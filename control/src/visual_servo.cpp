@@ -22,8 +22,23 @@ bool finite(const vpArray2D<double>& a) {
   return true;
 }
 
+// Inputs beyond these magnitudes are rejected as malformed: they are far outside any real
+// cell, and ViSP's SVD (GSL) aborts the process on an overflowing task Jacobian instead of
+// throwing, so nothing that could overflow may reach vpServo.
+constexpr double kMaxPixel = 1e5;        // [px]
+constexpr double kMaxTranslation = 1e3;  // [m]
+constexpr double kMaxJacobian = 1e3;     // entries of e_J_e
+constexpr double kMaxJoint = 1e3;        // [rad], [rad/s]
+
+bool bounded(const vpArray2D<double>& a, double bound) {
+  for (unsigned int i = 0; i < a.size(); ++i) {
+    if (!(std::fabs(a.data[i]) <= bound)) return false;  // false for NaN too
+  }
+  return true;
+}
+
 bool finite_pose(const vpHomogeneousMatrix& M) {
-  return finite(M) && M.isAnHomogeneousMatrix(1e-6);
+  return bounded(M, kMaxTranslation) && M.isAnHomogeneousMatrix(1e-6);
 }
 
 vpServo::vpServoIteractionMatrixType visp_depth(InteractionDepth d) {
@@ -161,13 +176,14 @@ ServoResult VisualServo::tick(const ServoInput& input) noexcept {
 ServoResult VisualServo::tick_impl(const ServoInput& in) {
   const unsigned int n = in.e_J_e.getCols();
   // Inputs that are not measurements of the scene: the arm's Jacobian and joint state.
-  if (in.e_J_e.getRows() != 6 || n == 0 || !finite(in.e_J_e)) {
+  if (in.e_J_e.getRows() != 6 || n == 0 || n > 64 || !bounded(in.e_J_e, kMaxJacobian)) {
     return stop(ServoStatus::kInvalidJacobian, n);
   }
   const bool with_limits = in.q.size() > 0 || in.q_min.size() > 0 || in.q_max.size() > 0;
   if (with_limits) {
-    if (in.q.size() != n || in.q_min.size() != n || in.q_max.size() != n || !finite(in.q) ||
-        !finite(in.q_min) || !finite(in.q_max)) {
+    if (in.q.size() != n || in.q_min.size() != n || in.q_max.size() != n ||
+        !bounded(in.q, kMaxJoint) || !bounded(in.q_min, kMaxJoint) ||
+        !bounded(in.q_max, kMaxJoint)) {
       return stop(ServoStatus::kInvalidJacobian, n);
     }
     for (unsigned int i = 0; i < n; ++i) {
@@ -176,7 +192,7 @@ ServoResult VisualServo::tick_impl(const ServoInput& in) {
       }
     }
   }
-  if (in.qdot.size() > 0 && (in.qdot.size() != n || !finite(in.qdot))) {
+  if (in.qdot.size() > 0 && (in.qdot.size() != n || !bounded(in.qdot, kMaxJoint))) {
     return stop(ServoStatus::kInvalidJacobian, n);
   }
   const bool in_hand = config_.mounting == CameraMounting::kEyeInHand;
@@ -194,7 +210,7 @@ ServoResult VisualServo::tick_impl(const ServoInput& in) {
       if (!visible) return stop(ServoStatus::kFeaturesLost, n);
     }
     for (const vpImagePoint& p : in.corners_px) {
-      if (!std::isfinite(p.get_u()) || !std::isfinite(p.get_v())) {
+      if (!(std::fabs(p.get_u()) <= kMaxPixel) || !(std::fabs(p.get_v()) <= kMaxPixel)) {
         return stop(ServoStatus::kInvalidMeasurement, n);
       }
     }
@@ -230,14 +246,21 @@ ServoResult VisualServo::tick_impl(const ServoInput& in) {
   task_.computeControlLaw(t_, qdot_start_);  // L, e, J1 = sign L cVe eJe, J1+ e, P
 
   ServoResult r;
+  // Singularities are the arm's: the conditioning of A = c_V_e e_J_e decides the damping (the
+  // task Jacobian L A is also ill-conditioned for a small, far tag, which is no singularity).
+  // Undamped, e1 = (L A)+ e from vpServo; damped, e1 = A_dls+ L+ e, equal to it for a full-rank
+  // L and a full-row-rank A.
+  const vpMatrix A = vpMatrix(c_V_e) * in.e_J_e;
   const DampedInverse dls =
-      damped_pseudo_inverse(task_.getTaskJacobian(), config_.singular_threshold,
-                            config_.max_damping);
+      damped_pseudo_inverse(A, config_.singular_threshold, config_.max_damping);
   r.min_singular_value = dls.min_singular_value;
   r.damped = dls.damping > 0;
-  // vpServo's law, q' = -l e1 + (q'_0 + l e1(0)) exp(-mu t) with e1 = J1+ e, re-evaluated
-  // here so that the damped inverse replaces J1+ when it is active.
-  const vpColVector e1 = r.damped ? vpColVector(dls.inverse * task_.getError()) : task_.e1;
+  vpColVector e1 = task_.e1;
+  if (r.damped) {
+    const vpColVector v = damped_pseudo_inverse(task_.getInteractionMatrix(), 0, 0).inverse *
+                          task_.getError();
+    e1 = dls.inverse * v * static_cast<double>(task_.signInteractionMatrix);
+  }
   if (t_ == 0.0 || e1_initial_.size() != n) e1_initial_ = e1;
   r.gain = task_.lambda(e1);
   vpColVector qdot = -r.gain * e1;

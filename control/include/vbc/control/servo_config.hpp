@@ -65,11 +65,11 @@ struct ServoConfig {
   /// scaled down to max_joint_acceleration * period.
   double max_joint_acceleration = 4.0;
 
-  /// Damped least squares: when the smallest singular value of the task Jacobian drops below
-  /// singular_threshold, the inverse becomes J^T (J J^T + d^2 I)^-1 with
+  /// Damped least squares: when the smallest singular value of the arm part A = c_V_e e_J_e
+  /// drops below singular_threshold, A's inverse becomes A^T (A A^T + d^2 I)^-1 with
   /// d^2 = (1 - (sigma_min / singular_threshold)^2) max_damping^2 (continuous at the threshold).
-  double singular_threshold = 0.02;
-  double max_damping = 0.02;
+  double singular_threshold = 0.05;
+  double max_damping = 0.05;
 
   /// Joint-limit avoidance, vpServo::secondaryTaskJointLimitAvoidance(rho, rho1, lambda_tune):
   /// active in the outer rho fraction of each joint range.

@@ -13,7 +13,8 @@
 /// when the task Jacobian is near singular; joint-limit avoidance as a secondary task
 /// (vpServo::secondaryTaskJointLimitAvoidance) plus a hard clamp; speed then acceleration
 /// limits. A tick never throws: anything it cannot servo on gives a stop status and a braking
-/// command.
+/// command. Inputs must also be of sane magnitude (corners within 1e5 px, translations within
+/// 1e3 m, e_J_e entries and joint values within 1e3): beyond that they count as malformed.
 
 #include <array>
 #include <string_view>
@@ -92,8 +93,8 @@ struct ServoResult {
   double position_error = 0.0;  ///< [m] eye-in-hand: |cd_t_c|; eye-to-hand: |c_t_t - cd_t_t|
   double rotation_error = 0.0;  ///< [rad] angle between current and desired orientation
   double gain = 0.0;            ///< lambda used this tick
-  double min_singular_value = 0.0;  ///< of the task Jacobian L c_V_e e_J_e
-  bool damped = false;              ///< damped least squares was active
+  double min_singular_value = 0.0;  ///< of the arm part c_V_e e_J_e (6 x n)
+  bool damped = false;              ///< damped least squares was active (arm near singular)
   bool velocity_saturated = false;
   bool acceleration_limited = false;
   bool joint_limited = false;       ///< the avoidance task acted or a joint was clamped
