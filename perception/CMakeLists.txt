@@ -8,3 +8,9 @@ vbc_add_component(perception
     src/tag_pose.cpp
   PUBLIC_DEPS visp_core visp_vision visp_klt visp_mbt opencv_core
   PRIVATE_DEPS apriltag::apriltag opencv_calib3d)
+
+# Offline calibration: boards, intrinsics, extrinsics, hand-eye, tag bundles.
+target_sources(vbc_perception PRIVATE
+  src/calibration_board.cpp
+  src/intrinsic_calibration.cpp)
+target_link_libraries(vbc_perception PRIVATE opencv_imgproc Eigen3::Eigen)
