@@ -1,0 +1,174 @@
+// Training end to end on small generated data sets of coloured shapes.
+#include "vbc/policy/trainer.hpp"
+
+#include <fstream>
+#include <iterator>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shapes.hpp"
+#include "vbc/policy/evaluation.hpp"
+#include "vbc/policy/policy_model.hpp"
+#include "vbc/policy/torch_reference.hpp"
+
+namespace vbc::policy {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+using ::testing::HasSubstr;
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+PolicyConfig small_fast_config() {
+  PolicyConfig cfg;
+  cfg.arch = Arch::kFast;
+  cfg.input_size = 32;
+  cfg.epochs = 10;
+  cfg.batch = 32;
+  cfg.lr = 3e-3;
+  cfg.val_fraction = 0.2;
+  cfg.early_stop_patience = 0;
+  cfg.augment.shift_px = 2;
+  cfg.seed = 7;
+  return cfg;
+}
+
+TEST(Train, FastPresetReaches95PercentOnHeldOutShapes) {
+  TempDir dir("train_fast");
+  testing::write_shape_folder(dir.path / "train", 80, 32, 1);
+  testing::write_shape_folder(dir.path / "test", 50, 32, 2);  // another seed: unseen images
+  const Dataset data = read_image_folder(dir.path / "train");
+  const TrainResult r = train(data, small_fast_config(), dir.path / "model", false);
+  ASSERT_EQ(r.history.size(), 10U);
+  EXPECT_EQ(r.train_samples + r.val_samples, 240U);
+  for (const char* f : {"model.onnx", "model.json", "checkpoint.pt", "metrics.json",
+                        "learning_curves.png", "confusion_object.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir.path / "model" / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(dir.path / "model.partial"));
+
+  PolicyModel model = PolicyModel::load(dir.path / "model");
+  const auto reports = evaluate(model, read_image_folder(dir.path / "test"), 2);
+  ASSERT_EQ(reports.size(), 1U);
+  EXPECT_EQ(reports[0].samples, 150U);
+  EXPECT_GE(reports[0].accuracy, 0.95);
+  std::printf("held-out accuracy %.4f\n", reports[0].accuracy);
+
+  // metrics.json agrees with what train() returned.
+  const auto m = nlohmann::json::parse(file_bytes(dir.path / "model" / "metrics.json"));
+  ASSERT_EQ(m["epochs"].size(), 10U);
+  EXPECT_DOUBLE_EQ(m["epochs"][9]["train_loss"].get<double>(), r.history[9].train_loss);
+  EXPECT_EQ(m["validation"][0]["confusion"].size(), 3U);
+
+  // The trained network, LibTorch eager against OpenCV DNN on the same crops.
+  auto torch_net = internal::TorchReference::load(dir.path / "model");
+  std::vector<cv::Mat> crops;
+  for (int i = 0; i < 4; ++i) crops.push_back(cv::imread((dir.path / "test" / "circle" / (std::to_string(i) + ".png")).string()));
+  std::vector<float> planar(4 * 3 * 32 * 32);
+  for (int i = 0; i < 4; ++i) to_planar_rgb(crops[i], model.info().norm, planar.data() + i * 3 * 32 * 32);
+  const auto a = torch_net.predict_planar(planar, 4);
+  const auto b = model.predict(crops);
+  EXPECT_LE(cv::norm(a[0], b[0], cv::NORM_INF), 1e-4);
+}
+
+TEST(Train, TwoHeadsFromAnEpisodeDataset) {
+  TempDir dir("train_episodes");
+  testing::write_shape_episodes(dir.path / "data", 6, 8, 3);
+  const Dataset data = read_episode_dataset(dir.path / "data");
+  PolicyConfig cfg = small_fast_config();
+  cfg.epochs = 2;
+  cfg.val_fraction = 0.34;  // 2 of 6 episodes
+  const TrainResult r = train(data, cfg, dir.path / "model", false);
+  EXPECT_EQ(r.val_samples, 16U);
+  ASSERT_EQ(r.val_reports.size(), 2U);
+  EXPECT_EQ(r.val_reports[1].name, kActionHead);
+  EXPECT_EQ(r.val_reports[1].classes, (std::vector<std::string>{"reach", "grasp"}));
+  PolicyModel model = PolicyModel::load(dir.path / "model");
+  ASSERT_EQ(model.info().heads.size(), 2U);
+  const auto reports = evaluate(model, data, 2);
+  ASSERT_EQ(reports.size(), 2U);
+  EXPECT_EQ(reports[0].samples, 48U);
+}
+
+TEST(Train, ResumeContinuesBitForBit) {
+  TempDir dir("train_resume");
+  testing::write_shape_folder(dir.path / "data", 20, 32, 5);
+  const Dataset data = read_image_folder(dir.path / "data");
+  PolicyConfig cfg = small_fast_config();
+  cfg.epochs = 3;
+  cfg.batch = 16;
+  const TrainResult straight = train(data, cfg, dir.path / "straight", false);
+
+  // Interrupt after epoch 2 (the callback throws once that epoch's checkpoint is written).
+  struct Interrupt {};
+  auto stop_at_2 = [](const TrainProgress& p) {
+    if (p.stage == TrainProgress::Stage::kEpochEnd && p.epoch == 2) throw Interrupt{};
+  };
+  EXPECT_THROW(train(data, cfg, dir.path / "resumed", false, stop_at_2), Interrupt);
+  EXPECT_FALSE(fs::exists(dir.path / "resumed"));  // no model left behind ...
+  EXPECT_TRUE(fs::exists(dir.path / "resumed.partial" / "checkpoint.pt"));  // ... but a checkpoint
+  EXPECT_FALSE(fs::exists(dir.path / "resumed.partial" / "model.onnx"));
+
+  PolicyConfig other = cfg;
+  other.lr = 0.5;  // ignored on resume: the checkpoint's configuration holds
+  other.seed = 99;
+  const TrainResult resumed = train(data, other, dir.path / "resumed", true);
+  ASSERT_EQ(resumed.history.size(), 3U);
+  for (std::size_t e = 0; e < 3; ++e) {
+    EXPECT_EQ(resumed.history[e].train_loss, straight.history[e].train_loss) << "epoch " << e + 1;
+    EXPECT_EQ(resumed.history[e].val_loss, straight.history[e].val_loss) << "epoch " << e + 1;
+  }
+  EXPECT_EQ(file_bytes(dir.path / "resumed" / "model.onnx"), file_bytes(dir.path / "straight" / "model.onnx"));
+
+  // Nothing left to do.
+  EXPECT_THAT([&] { train(data, cfg, dir.path / "resumed", true); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("3 epochs already")));
+  // More epochs from a finished model.
+  PolicyConfig more = cfg;
+  more.epochs = 4;
+  EXPECT_EQ(train(data, more, dir.path / "resumed", true).history.size(), 4U);
+}
+
+TEST(Train, BadInputLeavesNoPartialModel) {
+  TempDir dir("train_bad");
+  testing::write_shape_folder(dir.path / "data", 4, 32, 5);
+  cv::imwrite((dir.path / "data" / "square" / "odd.png").string(), cv::Mat(20, 24, CV_8UC3, cv::Scalar::all(3)));
+  const Dataset data = read_image_folder(dir.path / "data");
+  EXPECT_THAT([&] { train(data, small_fast_config(), dir.path / "model", false); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("mixed sizes or channels")));
+  EXPECT_FALSE(fs::exists(dir.path / "model"));
+  EXPECT_FALSE(fs::exists(dir.path / "model.partial"));
+
+  PolicyConfig bad = small_fast_config();
+  bad.batch = 0;
+  EXPECT_THAT([&] { train(data, bad, dir.path / "model", false); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("PolicyConfig::batch = 0. Violated constraint: batch >= 1")));
+  EXPECT_THAT([&] { train(data, small_fast_config(), dir.path / "model", true); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("no checkpoint.pt")));
+  EXPECT_FALSE(fs::exists(dir.path / "model"));
+}
+
+TEST(Export, CheckpointAloneGivesTheSameOnnx) {
+  TempDir dir("export");
+  testing::write_shape_folder(dir.path / "data", 10, 32, 5);
+  PolicyConfig cfg = small_fast_config();
+  cfg.epochs = 1;
+  train(read_image_folder(dir.path / "data"), cfg, dir.path / "model", false);
+  export_checkpoint(dir.path / "model" / "checkpoint.pt", dir.path / "exported");
+  EXPECT_EQ(file_bytes(dir.path / "exported" / "model.onnx"), file_bytes(dir.path / "model" / "model.onnx"));
+  EXPECT_NO_THROW(PolicyModel::load(dir.path / "exported"));
+  std::ofstream(dir.path / "junk.pt") << "not a checkpoint";
+  EXPECT_THAT([&] { export_checkpoint(dir.path / "junk.pt", dir.path / "x"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("not a readable vbc checkpoint")));
+  EXPECT_FALSE(fs::exists(dir.path / "x"));
+}
+
+}  // namespace
+}  // namespace vbc::policy
