@@ -201,6 +201,10 @@ void SimConfig::validate() const {
   if (!(contact_dissipation >= 0)) violated("contact_dissipation", num(contact_dissipation), "contact_dissipation >= 0");
   require_positive("transition_velocity", transition_velocity);
   if (!(min_object_clearance >= 0)) violated("min_object_clearance", num(min_object_clearance), "min_object_clearance >= 0");
+  require_positive("event_period", event_period);
+  require_positive("sleep_wake_distance", sleep_wake_distance);
+  require_positive("sleep_speed", sleep_speed);
+  if (!(sleep_delay >= 0)) violated("sleep_delay", num(sleep_delay), "sleep_delay >= 0");
   require_positive("grasp.max_center_offset", grasp.max_center_offset);
   require_positive("grasp.max_depth_offset", grasp.max_depth_offset);
   if (!(grasp.close_tolerance >= 0)) violated("grasp.close_tolerance", num(grasp.close_tolerance), "close_tolerance >= 0");

@@ -244,6 +244,8 @@ struct World::Impl {
   double max_opening = 0.08;
   double gripper_cmd = 0.08;
   int grasped = -1;
+  std::vector<char> asleep;
+  std::vector<double> rest_since;
   double reach = 0;
   Vec3 shoulder_G{0};
   long long steps = 0;
@@ -256,6 +258,7 @@ struct World::Impl {
   }
   void set_command(const vpColVector& qdot, double opening);
   void update_grasp();
+  void update_sleep();
   void enable_grasp(int i);
   void release_grasp();
   void reset_setpoint_to_state(const State& s);
@@ -465,6 +468,8 @@ World::Impl::Impl(SimConfig cfg)
     reach = (fl - shoulder_G).norm();
   }
   check_reach();
+  asleep.assign(objects.size(), 0);
+  rest_since.assign(objects.size(), 0.0);
   arm = std::make_unique<SimArm>(*this);
 }
 
@@ -639,6 +644,47 @@ void World::Impl::set_command(const vpColVector& qdot, double opening) {
   integ->updAdvancedState().invalidateAllCacheAtOrAbove(Stage::Dynamics);
 }
 
+void World::Impl::update_sleep() {
+  if (!config.sleep_resting_objects) return;
+  const State& s = state();
+  system.realize(s, Stage::Velocity);
+  const Vec3 p_tcp = G_X(tcp).p();
+  const double t = s.getTime();
+  // Decide on the realized state first: locking lowers its stage.
+  std::vector<int> change(objects.size(), 0);  // +1 lock, -1 unlock
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const MobilizedBody& mb = matter.getMobilizedBody(objects[i].body);
+    const bool near = (mb.getBodyOriginLocation(s) - p_tcp).norm() < config.sleep_wake_distance ||
+                      int(i) == grasped;
+    if (asleep[i]) {
+      if (near) change[i] = -1;
+      continue;
+    }
+    const bool resting = mb.getBodyOriginVelocity(s).norm() < config.sleep_speed &&
+                         mb.getBodyAngularVelocity(s).norm() < 10 * config.sleep_speed;
+    if (!resting || near) {
+      rest_since[i] = t;
+    } else if (t - rest_since[i] >= config.sleep_delay) {
+      change[i] = 1;
+    }
+  }
+  bool changed = false;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!change[i]) continue;
+    const MobilizedBody& mb = matter.getMobilizedBody(objects[i].body);
+    if (change[i] > 0) {
+      mb.lock(integ->updAdvancedState(), Motion::Position);
+      asleep[i] = 1;
+    } else {
+      mb.unlock(integ->updAdvancedState());
+      asleep[i] = 0;
+      rest_since[i] = t;
+    }
+    changed = true;
+  }
+  if (changed) integ->reinitialize(Stage::Instance, false);
+}
+
 void World::Impl::update_grasp() {
   const State& s = state();
   system.realize(s, Stage::Position);
@@ -679,6 +725,10 @@ void World::Impl::enable_grasp(int i) {
   s.setTime(old.getTime());
   s.updQ() = old.getQ();
   s.updU() = old.getU();
+  asleep[i] = 0;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    if (asleep[k]) matter.getMobilizedBody(objects[k].body).lock(s, Motion::Position);
+  }
   objects[i].weld.enable(s);
   system.realize(s, Stage::Position);
   system.project(s, 1e-10);
@@ -718,18 +768,22 @@ void World::step(double dt) {
   try {
     int guard = 0;
     while (w.integ->getTime() < t_end - 1e-12) {
-      const Integrator::SuccessfulStepStatus st = w.integ->stepTo(t_end);
-      if (st == Integrator::EndOfSimulation) {
-        throw std::runtime_error("integrator ended the simulation: " +
-                                 Integrator::getTerminationReasonString(
-                                     w.integ->getTerminationReason()));
+      const double t_next = std::min(t_end, w.integ->getTime() + w.config.event_period);
+      while (w.integ->getTime() < t_next - 1e-12) {
+        const Integrator::SuccessfulStepStatus st = w.integ->stepTo(t_next);
+        if (st == Integrator::EndOfSimulation) {
+          throw std::runtime_error("integrator ended the simulation: " +
+                                   Integrator::getTerminationReasonString(
+                                       w.integ->getTerminationReason()));
+        }
+        if (++guard > 10000000) throw std::runtime_error("integrator made no progress");
       }
-      if (++guard > 1000000) throw std::runtime_error("integrator made no progress");
+      w.update_grasp();
+      w.update_sleep();
     }
   } catch (const std::exception& e) {
     throw std::runtime_error("World::step at t = " + num(w.integ->getTime()) + ": " + e.what());
   }
-  w.update_grasp();
 }
 
 void World::set_arm_configuration(const vpColVector& q) {
@@ -780,6 +834,8 @@ double World::object_angular_speed(std::size_t i) const {
 }
 
 int World::grasped_object() const { return impl_->grasped; }
+
+bool World::object_asleep(std::size_t i) const { return impl_->asleep.at(i) != 0; }
 
 double World::object_width_across_pads(std::size_t i) const {
   const Rotation R_TO = (~impl_->G_X(impl_->tcp) *

@@ -1,3 +1,4 @@
 # sim tests: the arm (URDF loader, kinematics, joint control), the world (contact, grasp),
 # the renderer, bad input.
 vbc_add_gtest(sim arm LIBS vbc::sim ${urdfdom_LIBRARIES} LABELS unit)
+vbc_add_gtest(sim world LIBS vbc::sim LABELS unit)

@@ -33,10 +33,13 @@ struct ArmConfig {
   std::string camera_link = "camera_link";  ///< link of the wrist camera frame c
   std::string gripper_joint = "left_finger_joint";  ///< prismatic joint driving the gripper
   /// Initial joint positions [rad] (size = arm joints; empty = all zero).
-  std::vector<double> q_initial = {0.0, -0.6, 1.6, -2.57, -1.5708, 0.0};
-  /// PD gains per arm joint [N m/rad], [N m s/rad] (notes/simbody.md §3).
+  /// The default: flange pointing down, TCP about 0.32 m above the table at x = 0.36 m.
+  std::vector<double> q_initial = {0.0, 0.0, 1.3, 0.27, -1.5708, 0.0};
+  /// PD gains per arm joint [N m/rad], [N m s/rad]. Kp as notes/simbody.md §3; Kd of the
+  /// wrist set for damping ratio ~1 on the light wrist inertias (Kd = Kp/10 there makes a
+  /// 6000/s mode that caps the explicit integrator's step at ~0.5 ms).
   std::vector<double> kp = {400, 400, 300, 60, 60, 30};
-  std::vector<double> kd = {40, 40, 30, 6, 6, 3};
+  std::vector<double> kd = {40, 40, 30, 2, 2, 0.3};
   double gripper_kp = 500;  ///< finger position gain [N/m]
   double gripper_kd = 5;    ///< finger damping [N s/m]
   double initial_gripper_opening = 0.08;  ///< [m] between the pads
@@ -107,6 +110,15 @@ struct SimConfig {
   double contact_dissipation = 1.0;     ///< Hunt-Crossley dissipation [s/m]
   double transition_velocity = 1e-3;    ///< stiction transition velocity [m/s]
   double min_object_clearance = 0.01;   ///< min gap between object footprints [m]
+  /// Resting objects far from the gripper are locked in place ("asleep", as game engines
+  /// deactivate bodies): their stiff contact then no longer limits the integrator's step.
+  /// An object wakes when the TCP comes within sleep_wake_distance of it.
+  bool sleep_resting_objects = true;
+  /// World::step() checks grasp, release and sleep at least this often [s].
+  double event_period = 0.01;
+  double sleep_wake_distance = 0.15;  ///< [m], TCP to object centre
+  double sleep_speed = 2e-3;          ///< below this speed [m/s] (and 10x it in rad/s) ...
+  double sleep_delay = 0.1;           ///< ... for this long [s], an object falls asleep
 
   /// @throws std::invalid_argument "SimConfig::objects[1].mass = -1. Violated constraint:
   /// mass > 0" for the first field that breaks its rule, including overlapping objects.

@@ -56,7 +56,8 @@ class World {
   const ArmInterface& arm() const;
 
   /// Advances the simulation by `dt` seconds (> 0) holding the current command; checks the
-  /// grasp criterion at the end. @throws std::runtime_error if the integrator fails.
+  /// grasp, release and sleep criteria every SimConfig::event_period.
+  /// @throws std::runtime_error if the integrator fails.
   void step(double dt);
   /// Simulated time [s].
   double time() const;
@@ -78,6 +79,8 @@ class World {
   /// Linear [m/s] and angular [rad/s] speed of object i.
   double object_speed(std::size_t i) const;
   double object_angular_speed(std::size_t i) const;
+  /// True while object i rests locked in place (SimConfig::sleep_resting_objects).
+  bool object_asleep(std::size_t i) const;
   /// Index of the object held by the grasp weld, or -1.
   int grasped_object() const;
   /// Width of object i across the pads at the current relative orientation [m].

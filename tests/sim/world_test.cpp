@@ -1,0 +1,165 @@
+// The world: objects resting by compliant contact, the grasp weld (lift and follow), release
+// and settling in a bin. The arm is driven by a small resolved-rate loop written here.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <visp3/core/vpThetaUVector.h>
+
+#include "vbc/sim/world.hpp"
+
+namespace vbc::sim {
+namespace {
+
+const std::string kUrdf = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
+
+ObjectConfig object(const std::string& name, ObjectShape shape, std::array<double, 3> size,
+                    double x, double y, double yaw, int tag_id) {
+  ObjectConfig o;
+  o.name = name;
+  o.class_name = shape_name(shape);
+  o.shape = shape;
+  o.size = size;
+  o.tag.id = tag_id;
+  o.tag.size = 0.02;
+  o.w_M_o = rest_pose(o, x, y, yaw);
+  return o;
+}
+
+SimConfig cell() {
+  SimConfig c;
+  c.arm.urdf_path = kUrdf;
+  c.objects = {object("box", ObjectShape::kBox, {0.04, 0.04, 0.04}, 0.40, 0.0, 0.3, 1),
+               object("can", ObjectShape::kCylinder, {0.045, 0, 0.06}, 0.35, 0.15, 0, 2),
+               object("ball", ObjectShape::kSphere, {0.045, 0, 0}, 0.35, -0.15, 0, 3),
+               object("pen", ObjectShape::kPen, {0.12, 0.02, 0}, 0.50, 0.1, 0.5, 4)};
+  BinConfig bin;
+  bin.name = "bin";
+  bin.classes = {"box", "cylinder", "sphere", "pen"};
+  bin.w_M_k = vpHomogeneousMatrix(0.2, -0.35, 0, 0, 0, 0);
+  bin.tag.id = 10;
+  c.bins = {bin};
+  return c;
+}
+
+// Drives the flange so that the TCP reaches w_M_tcp_goal: damped least squares on e_J_e.
+bool move_tcp(World& world, const vpHomogeneousMatrix& goal, double gripper, double max_time) {
+  const vpHomogeneousMatrix e_M_tcp = world.w_M_e().inverse() * world.w_M_tcp();
+  const vpHomogeneousMatrix w_M_ed = goal * e_M_tcp.inverse();
+  const double dt = 0.01;
+  for (double t = 0; t < max_time; t += dt) {
+    const vpHomogeneousMatrix e_M_ed = world.w_M_e().inverse() * w_M_ed;
+    vpColVector err(6);
+    const vpThetaUVector tu(e_M_ed.getRotationMatrix());
+    for (unsigned i = 0; i < 3; ++i) {
+      err[i] = e_M_ed[i][3];
+      err[i + 3] = tu[i];
+    }
+    if (err.frobeniusNorm() < 5e-4) {
+      world.arm().command(vpColVector(6, 0.0), gripper);
+      world.step(0.2);
+      return true;
+    }
+    vpColVector v = 3.0 * err;
+    const double lin = std::hypot(v[0], v[1], v[2]), ang = std::hypot(v[3], v[4], v[5]);
+    const double scale = std::min({1.0, 0.25 / std::max(lin, 1e-12), 1.5 / std::max(ang, 1e-12)});
+    v *= scale;
+    const vpMatrix J = world.arm().e_J_e();
+    vpMatrix JJt = J * J.t();
+    for (unsigned i = 0; i < 6; ++i) JJt[i][i] += 1e-4;
+    world.arm().command(J.t() * JJt.inverseByLU() * v, gripper);
+    world.step(dt);
+  }
+  return false;
+}
+
+vpHomogeneousMatrix top_down(double x, double y, double z, double yaw) {
+  // TCP z pointing down (-z world), x along yaw.
+  return vpHomogeneousMatrix(vpTranslationVector(x, y, z),
+                             vpRotationMatrix(vpRxyzVector(0, 0, yaw)) *
+                                 vpRotationMatrix(vpRxyzVector(M_PI, 0, 0)));
+}
+
+TEST(World, ObjectsRestOnTheTable) {
+  SimConfig c = cell();
+  c.sleep_resting_objects = false;  // the contact itself must hold them
+  World world(c);
+  std::vector<vpHomogeneousMatrix> before;
+  for (std::size_t i = 0; i < world.object_count(); ++i) before.push_back(world.w_M_o(i));
+  world.step(1.0);
+  for (std::size_t i = 0; i < world.object_count(); ++i) {
+    const vpHomogeneousMatrix M = world.w_M_o(i);
+    EXPECT_LT((M.getTranslationVector() - before[i].getTranslationVector()).frobeniusNorm(), 1e-3)
+        << world.config().objects[i].name;
+    EXPECT_LT(world.object_speed(i), 1e-3) << world.config().objects[i].name;
+    EXPECT_GT(M[2][2], 0.999) << world.config().objects[i].name;  // still upright
+  }
+}
+
+TEST(World, RestingObjectsSleepAndWakeWhenTheGripperComes) {
+  World world(cell());
+  world.step(1.0);
+  for (std::size_t i = 0; i < world.object_count(); ++i) {
+    EXPECT_TRUE(world.object_asleep(i)) << world.config().objects[i].name << " v " << world.object_speed(i) << " w " << world.object_angular_speed(i);
+  }
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3], w_M_box[2][3] + 0.1, 0.3),
+                       0.08, 5.0));
+  EXPECT_FALSE(world.object_asleep(0));
+  EXPECT_TRUE(world.object_asleep(3));  // the pen, 0.14 m away
+}
+
+TEST(World, GraspedObjectLiftsFollowsAndSettlesInTheBin) {
+  World world(cell());
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  const double yaw = 0.3, x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.12, yaw), 0.08, 4.0));
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z, yaw), 0.08, 3.0));
+  EXPECT_EQ(world.grasped_object(), -1);
+  world.arm().command(vpColVector(6, 0.0), 0.0);
+  world.step(0.5);
+  ASSERT_EQ(world.grasped_object(), 0);
+  EXPECT_TRUE(world.arm().holding());
+  EXPECT_NEAR(world.arm().gripper_opening(), 0.04, 2e-3);  // pads rest on the 4 cm box
+  const vpHomogeneousMatrix tcp_M_o = world.w_M_tcp().inverse() * world.w_M_o(0);
+
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.15, yaw), 0.0, 3.0));
+  EXPECT_NEAR(world.w_M_o(0)[2][3], z + 0.15, 3e-3);
+  // Follows the gripper rigidly along a transport move.
+  ASSERT_TRUE(move_tcp(world, top_down(0.2, -0.35, z + 0.15, 0.0), 0.0, 6.0));
+  const vpHomogeneousMatrix tcp_M_o2 = world.w_M_tcp().inverse() * world.w_M_o(0);
+  EXPECT_LT((tcp_M_o2.getTranslationVector() - tcp_M_o.getTranslationVector()).frobeniusNorm(),
+            2e-3);
+  EXPECT_NEAR(world.w_M_o(0)[0][3], 0.2, 3e-3);
+
+  // Lower into the bin, release, retreat: the box falls, settles on the bin floor, upright.
+  ASSERT_TRUE(move_tcp(world, top_down(0.2, -0.35, z + 0.01, 0.0), 0.0, 3.0));
+  world.arm().command(vpColVector(6, 0.0), 0.08);
+  world.step(0.3);
+  EXPECT_EQ(world.grasped_object(), -1);
+  ASSERT_TRUE(move_tcp(world, top_down(0.2, -0.35, z + 0.15, 0.0), 0.08, 3.0));
+  world.step(1.0);
+  const vpHomogeneousMatrix M = world.w_M_o(0);
+  EXPECT_NEAR(M[0][3], 0.2, 0.01);
+  EXPECT_NEAR(M[1][3], -0.35, 0.01);
+  EXPECT_NEAR(M[2][3], 0.02, 1e-3);
+  EXPECT_LT(world.object_speed(0), 1e-3);
+}
+
+TEST(World, ObjectOutsideThePadsIsNotGrasped) {
+  World world(cell());
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  // 3 cm beside the box: closing the fingers must not weld it.
+  ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3] + 0.03, w_M_box[2][3], 0.3),
+                       0.08, 5.0));
+  world.arm().command(vpColVector(6, 0.0), 0.0);
+  world.step(0.5);
+  EXPECT_EQ(world.grasped_object(), -1);
+}
+
+}  // namespace
+}  // namespace vbc::sim
