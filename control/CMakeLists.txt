@@ -7,6 +7,8 @@ vbc_add_component(control
     src/damped_inverse.cpp
     src/desired_pose.cpp
     src/phase.cpp
+    src/pick_place_skill.cpp
     src/servo_config.cpp
+    src/skill_config.cpp
     src/visual_servo.cpp
   PUBLIC_DEPS visp_core visp_visual_features visp_vs Eigen3::Eigen)

@@ -1,0 +1,160 @@
+#pragma once
+/// @file
+/// PickPlaceSkill: the phase machine of a pick-and-place on top of VisualServo.
+///
+/// Inputs each tick: an observation (the target object's and the bin's tag as seen by the
+/// wrist camera, the gripper state, the joint state and e_J_e, the flange pose b_M_e from the
+/// arm's kinematics) and the phase to pursue, chosen outside: by the scripted expert now, by
+/// the learned policy later. Output: joint velocities, the gripper opening to command and the
+/// status of that phase.
+///
+/// What each phase does (heights of the gripper TCP above a tag, SkillConfig):
+/// - approach, pre_grasp: IBVS/PBVS on the target's tag to approach_height, pre_grasp_height;
+/// - descend: a straight TCP move along its approach axis down to grasp_height;
+/// - grasp: hold still, close; done once the gripper holds;
+/// - lift: straight up by lift_height (base frame z);
+/// - transport: servo on the bin's tag to transport_height;
+/// - place: straight down by place_drop;
+/// - release: hold still, open; done once the gripper no longer holds (release_frames);
+/// - retreat: straight up by retreat_height.
+/// In approach and transport, until the wrist camera first sees the tag in that phase, the skill
+/// steers straight toward the goal computed from the tag's estimated pose (observation or its
+/// own last sighting). Once the tag has been seen in a phase, losing it means holding still. Each phase has a timeout. Without its tag and
+/// without an estimate (or with a malformed input) the skill holds still, braking at the
+/// acceleration limit, and fails the phase after max_lost_frames.
+/// A tick never throws.
+
+#include <array>
+#include <optional>
+#include <string_view>
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpColVector.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpImagePoint.h>
+#include <visp3/core/vpMatrix.h>
+
+#include "vbc/control/phase.hpp"
+#include "vbc/control/skill_config.hpp"
+#include "vbc/control/visual_servo.hpp"
+
+namespace vbc::control {
+
+/// A tag as the wrist camera sees it this frame.
+struct TagView {
+  bool visible = false;                   ///< detected, with corners and pose
+  std::array<vpImagePoint, 4> corners_px; ///< ViSP order (see ServoInput::corners_px)
+  vpHomogeneousMatrix c_M_t;              ///< pose of the tag in the camera frame
+};
+
+/// What the skill sees each tick.
+struct SkillObservation {
+  TagView target;  ///< the object's tag
+  TagView bin;     ///< the destination bin's tag
+  double gripper_opening = 0.0;  ///< [m] between the pads
+  bool holding = false;          ///< the gripper holds an object
+  vpColVector q, qdot;           ///< joint positions [rad] and velocities [rad/s], size n
+  vpColVector q_min, q_max;      ///< joint limits [rad], size n (or both empty)
+  vpMatrix e_J_e;                ///< 6 x n flange Jacobian, [v; w] in the flange frame
+  vpHomogeneousMatrix b_M_e;     ///< flange pose in the arm base (base z up)
+  /// Estimates of the tags' poses in the base frame from elsewhere (a scene camera), used to
+  /// steer toward a tag the wrist camera does not see. The skill also remembers its own last
+  /// sighting of each (the target's until it is grasped).
+  std::optional<vpHomogeneousMatrix> b_M_target, b_M_bin;
+};
+
+/// How the pursued phase stands.
+enum class SkillStatus {
+  kRunning,    ///< working toward the phase's goal
+  kPhaseDone,  ///< the phase's goal is reached (the caller may move on)
+  kHolding,    ///< tag or input missing: holding still, counting frames
+  kFailed,     ///< timed out or lost too long; holding still until another phase is asked
+};
+
+/// Why a phase failed.
+enum class SkillFailure { kNone, kTimeout, kFeaturesLost, kInvalidInput, kInvalidTarget };
+
+std::string_view status_name(SkillStatus status);
+std::string_view failure_name(SkillFailure failure);
+
+/// The output of one tick.
+struct SkillCommand {
+  Phase phase = Phase::kApproach;
+  SkillStatus status = SkillStatus::kRunning;
+  SkillFailure failure = SkillFailure::kNone;
+  vpColVector qdot;        ///< joint velocities [rad/s]
+  double gripper = 0.0;    ///< opening to command [m]
+  double phase_time = 0.0; ///< time spent in this phase [s], this tick included
+  int lost_frames = 0;     ///< consecutive frames without the tag / a valid input
+  bool servoing = false;   ///< this tick ran the visual servo (`servo` is meaningful)
+  ServoResult servo;       ///< the servo's result on servo phases
+  double move_remaining = 0.0;  ///< [m] left on a straight move
+};
+
+/// The pick-and-place phase machine. Owns two VisualServo, hence neither copyable nor movable.
+class PickPlaceSkill {
+ public:
+  /// @param config validated here (throws std::invalid_argument)
+  /// @param cam wrist camera intrinsics
+  /// @param e_M_c wrist camera pose in the flange frame
+  /// @param e_M_g gripper TCP pose in the flange frame (z = approach axis, pads along y)
+  PickPlaceSkill(const SkillConfig& config, const vpCameraParameters& cam,
+                 const vpHomogeneousMatrix& e_M_c, const vpHomogeneousMatrix& e_M_g);
+  PickPlaceSkill(const PickPlaceSkill&) = delete;
+  PickPlaceSkill& operator=(const PickPlaceSkill&) = delete;
+
+  /// One period pursuing `phase`. Asking for a phase other than the last one enters it anew
+  /// (timer, lost-frame count, servo target, straight-move goal), with no velocity jump.
+  SkillCommand tick(const SkillObservation& observation, Phase phase) noexcept;
+
+  /// Forgets the current phase: the next tick enters its phase anew.
+  void reset() noexcept;
+
+  /// The desired tag pose in the camera frame that puts the TCP `tcp_height` above the tag,
+  /// approach axis into the tag, TCP x along the tag's x.
+  vpHomogeneousMatrix desired_tag_pose(double tcp_height) const;
+
+  const SkillConfig& config() const { return config_; }
+  /// The servo on the object tags, and the one on the bin tags.
+  const VisualServo& servo() const { return servo_; }
+  const VisualServo& bin_servo() const { return bin_servo_; }
+
+ private:
+  void enter(Phase phase, const SkillObservation& obs);
+  SkillCommand tick_impl(const SkillObservation& obs, Phase phase);
+  void servo_phase(const SkillObservation& obs, VisualServo& servo, const TagView& tag,
+                   SkillCommand& out);
+  static ServoConfig bin_servo_config(const SkillConfig& config);
+  void move_phase(const SkillObservation& obs, SkillCommand& out);
+  bool valid_arm_input(const SkillObservation& obs) const;
+  /// Straight TCP move toward b_M_g_goal_ (position and orientation); false if the input is
+  /// malformed (then it holds).
+  bool straight_move(const SkillObservation& obs, SkillCommand& out);
+  void remember(const SkillObservation& obs);
+  void hold(SkillCommand& out, const SkillObservation& obs);
+  void lost(SkillCommand& out, SkillFailure failure);
+  double gripper_for(Phase phase) const;
+
+  SkillConfig config_;
+  vpHomogeneousMatrix e_M_c_;
+  vpHomogeneousMatrix e_M_g_;
+  vpHomogeneousMatrix g_M_c_;
+  VisualServo servo_;      // on the object's tag
+  VisualServo bin_servo_;  // on the bin's tag (its own tag size)
+
+  std::optional<Phase> phase_;
+  int ticks_ = 0;
+  int lost_frames_ = 0;
+  int release_ticks_ = 0;
+  bool done_ = false;
+  bool failed_ = false;
+  SkillFailure failure_ = SkillFailure::kNone;
+  bool move_started_ = false;
+  bool last_tick_servo_ = false;
+  bool seen_in_phase_ = false;
+  vpHomogeneousMatrix b_M_g_goal_;
+  std::optional<vpHomogeneousMatrix> b_M_target_seen_, b_M_bin_seen_;
+  vpColVector qdot_prev_;
+};
+
+}  // namespace vbc::control

@@ -1,0 +1,66 @@
+#pragma once
+/// @file
+/// The configuration of the control component: the servo (ServoConfig) and the pick-and-place
+/// skill on top of it. Heights are of the gripper's TCP above a tag, along the tag's z (out
+/// of the tag face); the gripper's approach axis (TCP z) points into the tag.
+
+#include <array>
+
+#include "vbc/control/phase.hpp"
+#include "vbc/control/servo_config.hpp"
+
+namespace vbc::control {
+
+/// Configuration of PickPlaceSkill (and of the VisualServo it drives). Units SI.
+struct SkillConfig {
+  ServoConfig servo;  ///< scheme, gains, limits; servo.period is the skill's tick too;
+                      ///< servo.tag_size is the object tags' size
+  /// Edge of the bin tags' black square [m]; 0 = the same as servo.tag_size.
+  double bin_tag_size = 0.0;
+
+  /// TCP height above the object's tag at the end of approach, pre-grasp and grasp [m]. The
+  /// grasp height is usually negative: the tag is on top of the object, the pads close
+  /// around its middle.
+  double approach_height = 0.20;
+  double pre_grasp_height = 0.10;
+  double grasp_height = -0.02;
+  /// TCP height above the bin's tag at the end of transport [m].
+  double transport_height = 0.15;
+  /// Vertical travel of the place, lift and retreat moves [m] (down, up, up in the base frame).
+  double place_drop = 0.05;
+  double lift_height = 0.10;
+  double retreat_height = 0.10;
+
+  /// Phase completion: approach within a coarse pose tolerance, the other servo phases within
+  /// position_tolerance / rotation_tolerance of their goal.
+  double approach_position_tolerance = 0.015;               ///< [m]
+  double approach_rotation_tolerance = 5 * 3.14159265358979323846 / 180.0;  ///< [rad]
+  double position_tolerance = 0.002;                         ///< [m]
+  double rotation_tolerance = 1 * 3.14159265358979323846 / 180.0;  ///< [rad]
+
+  /// Straight moves (descend, lift, place, retreat): TCP speed [m/s], the proportional gain
+  /// that slows it near the end [1/s], and the distance at which a move is done [m].
+  double move_speed = 0.08;
+  double move_gain = 2.0;
+  double move_tolerance = 0.002;
+
+  /// Gripper openings commanded [m]: open for approach to descend and from release on.
+  double gripper_open = 0.08;
+  double gripper_closed = 0.0;
+  /// Release is done once the gripper no longer holds and this many frames have passed.
+  int release_frames = 5;
+
+  /// Frames the skill holds still with the tag (or a valid input) missing before it fails the
+  /// phase.
+  int max_lost_frames = 10;
+
+  /// Time limit of each phase [s], indexed by Phase.
+  std::array<double, kPhaseCount> phase_timeout = {10.0, 10.0, 5.0, 2.0, 4.0,
+                                                   12.0, 4.0, 2.0, 4.0};
+};
+
+/// Throws std::invalid_argument naming the first field that breaks its constraint (the servo's
+/// fields as "ServoConfig::...", the skill's as "SkillConfig::...").
+void validate(const SkillConfig& config);
+
+}  // namespace vbc::control

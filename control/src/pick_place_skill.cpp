@@ -1,0 +1,391 @@
+#include "vbc/control/pick_place_skill.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <visp3/core/vpThetaUVector.h>
+
+#include "vbc/control/command_limits.hpp"
+#include "vbc/control/damped_inverse.hpp"
+#include "vbc/control/desired_pose.hpp"
+
+namespace vbc::control {
+namespace {
+
+bool finite(const vpArray2D<double>& a) {  // and of sane magnitude
+  for (unsigned int i = 0; i < a.size(); ++i) {
+    if (!(std::fabs(a.data[i]) < 1e6)) return false;  // also false for NaN
+  }
+  return true;
+}
+
+double angle_of(const vpHomogeneousMatrix& M) { return rotation_angle(M); }
+
+bool is_servo_phase(Phase p) {
+  return p == Phase::kApproach || p == Phase::kPreGrasp || p == Phase::kTransport;
+}
+
+bool is_move_phase(Phase p) {
+  return p == Phase::kDescend || p == Phase::kLift || p == Phase::kPlace ||
+         p == Phase::kRetreat;
+}
+
+}  // namespace
+
+std::string_view status_name(SkillStatus status) {
+  switch (status) {
+    case SkillStatus::kRunning: return "running";
+    case SkillStatus::kPhaseDone: return "phase_done";
+    case SkillStatus::kHolding: return "holding";
+    case SkillStatus::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+std::string_view failure_name(SkillFailure failure) {
+  switch (failure) {
+    case SkillFailure::kNone: return "none";
+    case SkillFailure::kTimeout: return "timeout";
+    case SkillFailure::kFeaturesLost: return "features_lost";
+    case SkillFailure::kInvalidInput: return "invalid_input";
+    case SkillFailure::kInvalidTarget: return "invalid_target";
+  }
+  return "unknown";
+}
+
+PickPlaceSkill::PickPlaceSkill(const SkillConfig& config, const vpCameraParameters& cam,
+                               const vpHomogeneousMatrix& e_M_c, const vpHomogeneousMatrix& e_M_g)
+    : config_((validate(config), config)),
+      e_M_c_(e_M_c),
+      e_M_g_(e_M_g),
+      g_M_c_(e_M_g.inverse() * e_M_c),
+      servo_(config.servo, cam, e_M_c),
+      bin_servo_(bin_servo_config(config), cam, e_M_c) {
+  if (!finite(e_M_g) || !e_M_g.isAnHomogeneousMatrix(1e-6)) {
+    throw std::invalid_argument("PickPlaceSkill: e_M_g is not a finite rigid transformation");
+  }
+}
+
+ServoConfig PickPlaceSkill::bin_servo_config(const SkillConfig& config) {
+  ServoConfig c = config.servo;
+  if (config.bin_tag_size > 0) c.tag_size = config.bin_tag_size;
+  return c;
+}
+
+vpHomogeneousMatrix PickPlaceSkill::desired_tag_pose(double tcp_height) const {
+  const vpHomogeneousMatrix t_M_g(0, 0, tcp_height, M_PI, 0, 0);  // TCP z into the tag
+  return (t_M_g * g_M_c_).inverse();
+}
+
+double PickPlaceSkill::gripper_for(Phase p) const {
+  switch (p) {
+    case Phase::kGrasp:
+    case Phase::kLift:
+    case Phase::kTransport:
+    case Phase::kPlace:
+      return config_.gripper_closed;
+    default:
+      return config_.gripper_open;
+  }
+}
+
+void PickPlaceSkill::reset() noexcept { phase_.reset(); }
+
+void PickPlaceSkill::enter(Phase phase, const SkillObservation& obs) {
+  phase_ = phase;
+  ticks_ = 0;
+  lost_frames_ = 0;
+  release_ticks_ = 0;
+  done_ = false;
+  failed_ = false;
+  failure_ = SkillFailure::kNone;
+  move_started_ = false;
+  seen_in_phase_ = false;
+  const unsigned int n = obs.e_J_e.getCols();
+  if (qdot_prev_.size() != n) {
+    qdot_prev_ = obs.qdot.size() == n && finite(obs.qdot) ? obs.qdot : vpColVector(n, 0.0);
+  }
+  // The servo continues from the command in force (continuous start, acceleration limit).
+  VisualServo& servo = phase == Phase::kTransport ? bin_servo_ : servo_;
+  servo.reset(qdot_prev_);
+  double height = 0;
+  switch (phase) {
+    case Phase::kApproach: height = config_.approach_height; break;
+    case Phase::kPreGrasp: height = config_.pre_grasp_height; break;
+    case Phase::kTransport: height = config_.transport_height; break;
+    default: return;
+  }
+  if (servo.set_target(desired_tag_pose(height)) != ServoStatus::kRunning) {
+    failed_ = true;
+    failure_ = SkillFailure::kInvalidTarget;
+  }
+}
+
+void PickPlaceSkill::hold(SkillCommand& out, const SkillObservation& obs) {
+  if (qdot_prev_.size() == 0 && obs.e_J_e.getCols() <= 64) {
+    qdot_prev_.resize(obs.e_J_e.getCols(), true);
+  }
+  out.qdot = braking_command(qdot_prev_, config_.servo.max_joint_acceleration,
+                             config_.servo.period);
+}
+
+void PickPlaceSkill::lost(SkillCommand& out, SkillFailure failure) {
+  ++lost_frames_;
+  out.status = SkillStatus::kHolding;
+  if (lost_frames_ >= config_.max_lost_frames) {
+    failed_ = true;
+    failure_ = failure;
+  }
+}
+
+void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo,
+                                 const TagView& tag, SkillCommand& out) {
+  const bool to_bin = phase_ == Phase::kTransport;
+  const bool may_steer = phase_ != Phase::kPreGrasp && !seen_in_phase_;
+  if (!tag.visible && !may_steer) {
+    // seen in this phase, then lost: the servo holds still and brakes (fall through below)
+  } else if (!tag.visible) {
+    // Out of view: steer toward the goal from the tag's estimated pose, if there is one.
+    std::optional<vpHomogeneousMatrix> b_M_t = to_bin ? obs.b_M_bin : obs.b_M_target;
+    if (!b_M_t) b_M_t = to_bin ? b_M_bin_seen_ : b_M_target_seen_;
+    const double h = phase_ == Phase::kApproach   ? config_.approach_height
+                     : phase_ == Phase::kPreGrasp ? config_.pre_grasp_height
+                                                  : config_.transport_height;
+    if (b_M_t && valid_arm_input(obs) && finite(*b_M_t) && b_M_t->isAnHomogeneousMatrix(1e-6)) {
+      const vpHomogeneousMatrix t_M_g(0, 0, h, M_PI, 0, 0);
+      const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
+      const vpHomogeneousMatrix turn(0, 0, 0, 0, 0, M_PI);
+      const vpHomogeneousMatrix a = *b_M_t * t_M_g, b = *b_M_t * turn * t_M_g;
+      // a square tag: the goal turned by pi about the tag normal is as good, take the closer
+      b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
+      if (straight_move(obs, out) && out.move_remaining > config_.move_tolerance) {
+        lost_frames_ = 0;
+        out.status = SkillStatus::kRunning;
+        return;
+      }
+      // arrived (or malformed input) and still no tag: count it as lost
+    } else {
+      hold(out, obs);
+    }
+    lost(out, SkillFailure::kFeaturesLost);
+    return;
+  }
+  if (tag.visible) seen_in_phase_ = true;
+  if (!last_tick_servo_) servo.reset(qdot_prev_);  // continue from the steering command
+  ServoInput in;
+  in.corners_px = tag.corners_px;
+  in.pose_visible = tag.visible;
+  in.c_M_t = tag.c_M_t;
+  in.e_J_e = obs.e_J_e;
+  if (obs.q_min.size() > 0 || obs.q_max.size() > 0) {
+    in.q = obs.q;
+    in.q_min = obs.q_min;
+    in.q_max = obs.q_max;
+  }
+  in.qdot = obs.qdot;
+  out.servo = servo.tick(in);
+  out.servoing = true;
+  out.qdot = out.servo.qdot;  // on a stop status: the servo's braking command
+  switch (out.servo.status) {
+    case ServoStatus::kRunning:
+    case ServoStatus::kConverged: {
+      lost_frames_ = 0;
+      const bool coarse = phase_ == Phase::kApproach;
+      const double tp = coarse ? config_.approach_position_tolerance : config_.position_tolerance;
+      const double tr = coarse ? config_.approach_rotation_tolerance : config_.rotation_tolerance;
+      out.status = out.servo.position_error < tp && out.servo.rotation_error < tr
+                       ? SkillStatus::kPhaseDone
+                       : SkillStatus::kRunning;
+      return;
+    }
+    case ServoStatus::kFeaturesLost:
+      lost(out, SkillFailure::kFeaturesLost);
+      return;
+    case ServoStatus::kNoTarget:
+    case ServoStatus::kInvalidTarget:
+      failed_ = true;
+      failure_ = SkillFailure::kInvalidTarget;
+      return;
+    default:
+      lost(out, SkillFailure::kInvalidInput);
+      return;
+  }
+}
+
+bool PickPlaceSkill::valid_arm_input(const SkillObservation& obs) const {
+  const unsigned int n = obs.e_J_e.getCols();
+  const bool with_limits = obs.q_min.size() > 0 || obs.q_max.size() > 0;
+  const bool limits_ok = !with_limits || (obs.q.size() == n && obs.q_min.size() == n &&
+                                          obs.q_max.size() == n && finite(obs.q) &&
+                                          finite(obs.q_min) && finite(obs.q_max));
+  return obs.e_J_e.getRows() == 6 && n > 0 && n <= 64 && finite(obs.e_J_e) && limits_ok &&
+         finite(obs.b_M_e) && obs.b_M_e.isAnHomogeneousMatrix(1e-6);
+}
+
+void PickPlaceSkill::remember(const SkillObservation& obs) {
+  if (!finite(obs.b_M_e) || !obs.b_M_e.isAnHomogeneousMatrix(1e-6)) return;
+  const vpHomogeneousMatrix b_M_c = obs.b_M_e * e_M_c_;
+  auto sighting = [&](const TagView& v) -> std::optional<vpHomogeneousMatrix> {
+    if (!v.visible || !finite(v.c_M_t) || !v.c_M_t.isAnHomogeneousMatrix(1e-6)) return std::nullopt;
+    return b_M_c * v.c_M_t;
+  };
+  if (auto b = sighting(obs.bin)) b_M_bin_seen_ = b;
+  if (obs.holding) {
+    b_M_target_seen_.reset();  // it moves with the gripper now
+  } else if (auto t = sighting(obs.target)) {
+    b_M_target_seen_ = t;
+  }
+}
+
+void PickPlaceSkill::move_phase(const SkillObservation& obs, SkillCommand& out) {
+  if (!valid_arm_input(obs)) {
+    hold(out, obs);
+    lost(out, SkillFailure::kInvalidInput);
+    return;
+  }
+  lost_frames_ = 0;
+  if (!move_started_) {
+    const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
+    auto up = [](double dz) { return vpHomogeneousMatrix(0, 0, dz, 0, 0, 0); };
+    switch (*phase_) {
+      case Phase::kDescend:
+        b_M_g_goal_ = b_M_g * up(config_.pre_grasp_height - config_.grasp_height);
+        break;
+      case Phase::kLift: b_M_g_goal_ = up(config_.lift_height) * b_M_g; break;
+      case Phase::kPlace: b_M_g_goal_ = up(-config_.place_drop) * b_M_g; break;
+      default: b_M_g_goal_ = up(config_.retreat_height) * b_M_g; break;
+    }
+    move_started_ = true;
+  }
+  if (done_) {
+    hold(out, obs);
+    out.status = SkillStatus::kPhaseDone;
+    return;
+  }
+  if (!straight_move(obs, out)) {
+    lost(out, SkillFailure::kInvalidInput);
+    return;
+  }
+  if (out.move_remaining < config_.move_tolerance) {
+    done_ = true;
+    hold(out, obs);
+    out.status = SkillStatus::kPhaseDone;
+    return;
+  }
+  out.status = SkillStatus::kRunning;
+}
+
+bool PickPlaceSkill::straight_move(const SkillObservation& obs, SkillCommand& out) {
+  if (!valid_arm_input(obs)) {
+    hold(out, obs);
+    return false;
+  }
+  const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
+  const vpTranslationVector err = b_M_g_goal_.getTranslationVector() - b_M_g.getTranslationVector();
+  const double dist = err.frobeniusNorm();
+  out.move_remaining = dist;
+  // TCP twist in the base frame: toward the goal at move_speed, slowing near it, and turning
+  // toward the goal's orientation at move_gain.
+  const double speed = std::min(config_.move_speed, config_.move_gain * dist);
+  vpColVector v_b(3, 0.0);
+  if (dist > 0) {
+    for (unsigned int i = 0; i < 3; ++i) v_b[i] = err[i] / dist * speed;
+  }
+  const vpThetaUVector tu(b_M_g.getRotationMatrix().t() * b_M_g_goal_.getRotationMatrix());
+  const vpColVector w_g = config_.move_gain * vpColVector(tu);
+  const vpColVector w_b = vpMatrix(b_M_g.getRotationMatrix()) * w_g;
+  // Flange twist: v_e = v_g + w x (p_e - p_g), then in the flange frame.
+  const vpTranslationVector d = obs.b_M_e.getTranslationVector() - b_M_g.getTranslationVector();
+  vpColVector v_e_b(3);
+  v_e_b[0] = v_b[0] + w_b[1] * d[2] - w_b[2] * d[1];
+  v_e_b[1] = v_b[1] + w_b[2] * d[0] - w_b[0] * d[2];
+  v_e_b[2] = v_b[2] + w_b[0] * d[1] - w_b[1] * d[0];
+  const vpMatrix e_R_b = vpMatrix(obs.b_M_e.getRotationMatrix().t());
+  vpColVector e_v_e(6);
+  e_v_e.insert(0, e_R_b * v_e_b);
+  e_v_e.insert(3, e_R_b * w_b);
+  const DampedInverse inv = damped_pseudo_inverse(obs.e_J_e, config_.servo.singular_threshold,
+                                                  config_.servo.max_damping);
+  vpColVector qdot = inv.inverse * e_v_e;
+  saturate_velocity(qdot, config_.servo.max_joint_velocity);
+  limit_acceleration(qdot, qdot_prev_, config_.servo.max_joint_acceleration,
+                     config_.servo.period);
+  if (obs.q_min.size() > 0) {
+    JointClamp clamp;
+    clamp.margin = config_.servo.joint_limit_margin;
+    clamp.max_velocity = config_.servo.max_joint_velocity;
+    clamp.max_acceleration = config_.servo.max_joint_acceleration;
+    clamp.period = config_.servo.period;
+    clamp_to_joint_limits(qdot, obs.q, obs.q_min, obs.q_max, clamp);
+  }
+  if (!finite(qdot)) {
+    hold(out, obs);
+    return false;
+  }
+  out.qdot = qdot;
+  return true;
+}
+
+SkillCommand PickPlaceSkill::tick(const SkillObservation& obs, Phase phase) noexcept {
+  try {
+    return tick_impl(obs, phase);
+  } catch (...) {
+    SkillCommand out;
+    out.phase = phase;
+    out.status = SkillStatus::kFailed;
+    out.failure = SkillFailure::kInvalidInput;
+    out.gripper = gripper_for(phase);
+    try {
+      out.qdot = braking_command(qdot_prev_, config_.servo.max_joint_acceleration,
+                                 config_.servo.period);
+      qdot_prev_ = out.qdot;
+    } catch (...) {
+    }
+    return out;
+  }
+}
+
+SkillCommand PickPlaceSkill::tick_impl(const SkillObservation& obs, Phase phase) {
+  if (!phase_ || *phase_ != phase) enter(phase, obs);
+  ++ticks_;
+  remember(obs);
+  SkillCommand out;
+  out.phase = phase;
+  out.gripper = gripper_for(phase);
+  out.phase_time = ticks_ * config_.servo.period;
+  if (!failed_ && out.phase_time > config_.phase_timeout[static_cast<std::size_t>(phase)] + 1e-9) {
+    failed_ = true;
+    failure_ = SkillFailure::kTimeout;
+  }
+  if (!failed_) {
+    if (is_servo_phase(phase)) {
+      if (phase == Phase::kTransport) {
+        servo_phase(obs, bin_servo_, obs.bin, out);
+      } else {
+        servo_phase(obs, servo_, obs.target, out);
+      }
+    } else if (is_move_phase(phase)) {
+      move_phase(obs, out);
+    } else {  // grasp, release: hold still and work the gripper
+      hold(out, obs);
+      if (phase == Phase::kGrasp) {
+        done_ = done_ || obs.holding;
+      } else {
+        ++release_ticks_;
+        done_ = done_ || (!obs.holding && release_ticks_ >= config_.release_frames);
+      }
+      out.status = done_ ? SkillStatus::kPhaseDone : SkillStatus::kRunning;
+    }
+  }
+  if (failed_) {
+    if (!out.servoing || is_servoing(out.servo.status)) hold(out, obs);
+    out.status = SkillStatus::kFailed;
+    out.failure = failure_;
+  }
+  out.lost_frames = lost_frames_;
+  last_tick_servo_ = out.servoing;
+  qdot_prev_ = out.qdot;
+  return out;
+}
+
+}  // namespace vbc::control

@@ -1,0 +1,401 @@
+// PickPlaceSkill against a kinematic cell written here: a free-flying flange (e_J_e = I, so
+// the joint velocities are the flange twist in the flange frame), a wrist camera mounted like
+// the bundled arm's, a perfect tag detector (projection, visible only inside the image), a
+// gripper that closes at finite speed and grasps when the TCP is at the object, and objects
+// that drop straight down when released.
+
+#include "vbc/control/pick_place_skill.hpp"
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <visp3/core/vpExponentialMap.h>
+
+#include "servo_test_util.hpp"
+
+namespace vbc::control {
+namespace {
+
+using internal::angle_of;
+using internal::max_abs;
+using internal::test_camera;
+
+constexpr double kPeriod = 0.04;
+constexpr double kTag = 0.03;       // object tag
+constexpr double kBinTag = 0.06;    // bin tag
+constexpr double kBoxHeight = 0.05;
+constexpr double kBoxWidth = 0.04;
+
+// Wrist camera and TCP as on assets/arm/vbc_arm.urdf (camera 6 cm off-axis, tilted 0.2 rad
+// toward the approach axis).
+const vpHomogeneousMatrix kEMc(0.0, -0.06, 0.03, -0.2, 0.0, 0.0);
+const vpHomogeneousMatrix kEMg(0.0, 0.0, 0.15, 0.0, 0.0, 0.0);
+
+SkillConfig test_config() {
+  SkillConfig c;
+  c.servo.tag_size = kTag;
+  c.servo.period = kPeriod;
+  c.bin_tag_size = kBinTag;
+  c.grasp_height = -kBoxHeight / 2;  // pads around the middle of the box
+  return c;
+}
+
+std::array<vpPoint, 4> corners(double size) {
+  const double h = size / 2;
+  return {vpPoint(-h, -h, 0), vpPoint(h, -h, 0), vpPoint(h, h, 0), vpPoint(-h, h, 0)};
+}
+
+TagView view(const vpHomogeneousMatrix& c_M_t, double size) {
+  TagView v;
+  v.c_M_t = c_M_t;
+  v.visible = true;
+  auto pts = corners(size);
+  for (std::size_t i = 0; i < 4; ++i) {
+    pts[i].track(c_M_t);
+    if (pts[i].get_Z() < 0.02) v.visible = false;
+    vpMeterPixelConversion::convertPoint(test_camera(), pts[i].get_x(), pts[i].get_y(),
+                                         v.corners_px[i]);
+    const auto& p = v.corners_px[i];
+    if (p.get_u() < 0 || p.get_u() > 639 || p.get_v() < 0 || p.get_v() > 479) v.visible = false;
+  }
+  return v;
+}
+
+struct Cell {
+  vpHomogeneousMatrix w_M_e;
+  vpHomogeneousMatrix w_M_o;  // object centre, tag on top (z up)
+  vpHomogeneousMatrix w_M_k;  // bin tag on the bin floor
+  double opening = 0.08;
+  bool holding = false;
+  bool gripper_works = true;
+  bool bin_hint = true;  // a scene camera's estimate of the bin tag (here exact)
+  vpHomogeneousMatrix e_M_o;  // while held
+  vpHomogeneousMatrix g_M_o_at_grasp;
+  bool grasped_once = false;
+
+  vpHomogeneousMatrix w_M_t() const { return w_M_o * vpHomogeneousMatrix(0, 0, kBoxHeight / 2, 0, 0, 0); }
+
+  SkillObservation observe() const {
+    SkillObservation o;
+    const vpHomogeneousMatrix c_M_w = (w_M_e * kEMc).inverse();
+    o.target = view(c_M_w * w_M_t(), kTag);
+    o.bin = view(c_M_w * w_M_k, kBinTag);
+    o.gripper_opening = opening;
+    o.holding = holding;
+    o.e_J_e.eye(6);
+    o.b_M_e = w_M_e;
+    if (bin_hint) o.b_M_bin = w_M_k;
+    return o;
+  }
+
+  void step(const SkillCommand& cmd) {
+    w_M_e = w_M_e * vpExponentialMap::direct(cmd.qdot, kPeriod);
+    // gripper: 0.2 m/s toward the command, stopped by the box when it is between the pads
+    const double target = cmd.gripper;
+    const double step = 0.2 * kPeriod;
+    opening += std::clamp(target - opening, -step, step);
+    const vpHomogeneousMatrix g_M_o = (w_M_e * kEMg).inverse() * w_M_o;
+    const bool between = std::fabs(g_M_o[0][3]) < 0.01 && std::fabs(g_M_o[1][3]) < 0.01 &&
+                         std::fabs(g_M_o[2][3]) < 0.015;
+    if (gripper_works && between && !holding && opening <= kBoxWidth && target < kBoxWidth) {
+      holding = true;
+      e_M_o = w_M_e.inverse() * w_M_o;
+      if (!grasped_once) g_M_o_at_grasp = g_M_o;
+      grasped_once = true;
+    }
+    if (holding) {
+      opening = std::max(opening, kBoxWidth);
+      w_M_o = w_M_e * e_M_o;
+      if (target > kBoxWidth + 0.005) {  // released: drops straight down onto the bin floor
+        holding = false;
+        w_M_o[2][3] = w_M_k[2][3] + kBoxHeight / 2;
+      }
+    }
+  }
+};
+
+Cell standard_cell() {
+  Cell cell;
+  cell.w_M_o = vpHomogeneousMatrix(0.40, 0.05, kBoxHeight / 2, 0, 0, 0.4);
+  cell.w_M_k = vpHomogeneousMatrix(0.10, 0.40, 0.01, 0, 0, -0.3);
+  // Flange 0.30 m above the object, roughly pointing down, somewhat off.
+  const vpHomogeneousMatrix w_M_g(0.43, 0.02, kBoxHeight + 0.30, M_PI, 0.1, 0.3);
+  cell.w_M_e = w_M_g * kEMg.inverse();
+  return cell;
+}
+
+struct Episode {
+  std::vector<Phase> done;  // phases completed, in order
+  bool failed = false;
+  SkillCommand last;
+  int ticks = 0;
+};
+
+// The scripted driver: start at approach, move on when a phase is done.
+Episode run_episode(PickPlaceSkill& skill, Cell& cell, int max_ticks = 5000) {
+  Episode ep;
+  Phase phase = Phase::kApproach;
+  vpColVector prev(6, 0.0);
+  for (; ep.ticks < max_ticks; ++ep.ticks) {
+    const SkillCommand cmd = skill.tick(cell.observe(), phase);
+    EXPECT_EQ(cmd.phase, phase);
+    EXPECT_LE(max_abs(cmd.qdot - prev), skill.config().servo.max_joint_acceleration * kPeriod * (1 + 1e-9))
+        << phase_name(phase) << " tick " << ep.ticks;
+    EXPECT_LE(max_abs(cmd.qdot), skill.config().servo.max_joint_velocity * (1 + 1e-12));
+    prev = cmd.qdot;
+    ep.last = cmd;
+    cell.step(cmd);
+    if (cmd.status == SkillStatus::kFailed) {
+      ep.failed = true;
+      break;
+    }
+    if (cmd.status == SkillStatus::kPhaseDone) {
+      ep.done.push_back(phase);
+      const auto next = next_phase(phase);
+      if (!next) break;
+      phase = *next;
+    }
+  }
+  return ep;
+}
+
+TEST(PickPlaceSkill, FullPickPlaceVisitsThePhasesInOrderAndPlacesTheObject) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  const Episode ep = run_episode(skill, cell);
+  ASSERT_FALSE(ep.failed) << phase_name(ep.last.phase) << " " << failure_name(ep.last.failure);
+  std::vector<Phase> all;
+  for (std::size_t i = 0; i < kPhaseCount; ++i) all.push_back(static_cast<Phase>(i));
+  EXPECT_EQ(ep.done, all);
+  // Grasp alignment (ground truth): the TCP at the box centre, pads square to the box (a box
+  // is symmetric under a half turn).
+  ASSERT_TRUE(cell.grasped_once);
+  EXPECT_LT(cell.g_M_o_at_grasp.getTranslationVector().frobeniusNorm(), 0.004);
+  const double yaw = std::atan2(cell.g_M_o_at_grasp[1][0], cell.g_M_o_at_grasp[0][0]);
+  EXPECT_LT(std::min(std::fabs(yaw), M_PI - std::fabs(yaw)), vpMath::rad(1.5));
+  // In the bin: the box landed under the place pose, near the bin tag.
+  EXPECT_FALSE(cell.holding);
+  const double dx = cell.w_M_o[0][3] - cell.w_M_k[0][3], dy = cell.w_M_o[1][3] - cell.w_M_k[1][3];
+  EXPECT_LT(std::hypot(dx, dy), 0.01);
+  // Retreat ended above the bin, gripper open.
+  EXPECT_EQ(ep.last.gripper, test_config().gripper_open);
+}
+
+TEST(PickPlaceSkill, TwentySeededCellsAllSucceed) {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 20; ++i) {
+    Cell cell;
+    cell.w_M_o = vpHomogeneousMatrix(0.40 + 0.05 * u(rng), 0.05 + 0.05 * u(rng), kBoxHeight / 2, 0,
+                                     0, M_PI * u(rng));
+    cell.w_M_k = vpHomogeneousMatrix(0.10 + 0.05 * u(rng), 0.40 + 0.05 * u(rng), 0.01, 0, 0,
+                                     M_PI * u(rng));
+    const vpHomogeneousMatrix w_M_g(cell.w_M_o[0][3] + 0.03 * u(rng), cell.w_M_o[1][3] + 0.03 * u(rng),
+                                    kBoxHeight + 0.28 + 0.04 * u(rng), M_PI + 0.1 * u(rng),
+                                    0.1 * u(rng), 0.5 * u(rng));
+    cell.w_M_e = w_M_g * kEMg.inverse();
+    PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+    const Episode ep = run_episode(skill, cell);
+    EXPECT_FALSE(ep.failed) << "cell " << i << ": " << phase_name(ep.last.phase) << " "
+                            << failure_name(ep.last.failure);
+    EXPECT_EQ(ep.done.size(), kPhaseCount) << "cell " << i;
+    EXPECT_LT(cell.g_M_o_at_grasp.getTranslationVector().frobeniusNorm(), 0.004) << "cell " << i;
+    const double dx = cell.w_M_o[0][3] - cell.w_M_k[0][3], dy = cell.w_M_o[1][3] - cell.w_M_k[1][3];
+    EXPECT_LT(std::hypot(dx, dy), 0.01) << "cell " << i;
+  }
+}
+
+TEST(PickPlaceSkill, GripperCommandFollowsThePhase) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  const SkillConfig c = test_config();
+  Cell cell = standard_cell();
+  for (std::size_t i = 0; i < kPhaseCount; ++i) {
+    const Phase p = static_cast<Phase>(i);
+    const bool closed = p == Phase::kGrasp || p == Phase::kLift || p == Phase::kTransport ||
+                        p == Phase::kPlace;
+    EXPECT_EQ(skill.tick(cell.observe(), p).gripper, closed ? c.gripper_closed : c.gripper_open)
+        << phase_name(p);
+  }
+}
+
+TEST(PickPlaceSkill, PhaseTimesOutAtItsLimit) {
+  SkillConfig c = test_config();
+  c.phase_timeout[static_cast<std::size_t>(Phase::kGrasp)] = 1.0;
+  PickPlaceSkill skill(c, test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  cell.gripper_works = false;  // never holds
+  int ticks = 0;
+  SkillCommand cmd;
+  do {
+    cmd = skill.tick(cell.observe(), Phase::kGrasp);
+    cell.step(cmd);
+    ++ticks;
+  } while (cmd.status != SkillStatus::kFailed && ticks < 1000);
+  EXPECT_EQ(cmd.failure, SkillFailure::kTimeout);
+  EXPECT_EQ(ticks, 26);  // 25 ticks = 1.0 s are allowed
+  EXPECT_NEAR(cmd.phase_time, 1.04, 1e-9);
+  // Failed is sticky and still; asking for another phase starts afresh.
+  EXPECT_EQ(skill.tick(cell.observe(), Phase::kGrasp).status, SkillStatus::kFailed);
+  EXPECT_NE(skill.tick(cell.observe(), Phase::kRelease).status, SkillStatus::kFailed);
+}
+
+TEST(PickPlaceSkill, EachPhaseHasItsOwnTimeout) {
+  // A target that cannot be reached in time: pre-grasp with 0.2 s.
+  SkillConfig c = test_config();
+  c.phase_timeout[static_cast<std::size_t>(Phase::kPreGrasp)] = 0.2;
+  PickPlaceSkill skill(c, test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  SkillCommand cmd;
+  for (int k = 0; k < 6; ++k) {
+    cmd = skill.tick(cell.observe(), Phase::kPreGrasp);
+    cell.step(cmd);
+    EXPECT_EQ(cmd.status, k < 5 ? SkillStatus::kRunning : SkillStatus::kFailed) << k;
+  }
+  EXPECT_EQ(cmd.failure, SkillFailure::kTimeout);
+}
+
+TEST(PickPlaceSkill, LostFeaturesHoldStillThenFailThePhase) {
+  SkillConfig c = test_config();
+  c.max_lost_frames = 8;
+  PickPlaceSkill skill(c, test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  for (int k = 0; k < 15; ++k) cell.step(skill.tick(cell.observe(), Phase::kPreGrasp));
+  SkillObservation blind = cell.observe();
+  ASSERT_TRUE(blind.target.visible);
+  blind.target.visible = false;
+  // A short dropout: hold (braking), then resume.
+  double speed = 1e9;
+  for (int k = 1; k <= 5; ++k) {
+    const SkillCommand cmd = skill.tick(blind, Phase::kPreGrasp);
+    EXPECT_EQ(cmd.status, SkillStatus::kHolding);
+    EXPECT_EQ(cmd.lost_frames, k);
+    EXPECT_LE(max_abs(cmd.qdot), speed);
+    speed = max_abs(cmd.qdot);
+    cell.step(cmd);
+  }
+  SkillCommand back = skill.tick(cell.observe(), Phase::kPreGrasp);
+  EXPECT_EQ(back.status, SkillStatus::kRunning);
+  EXPECT_EQ(back.lost_frames, 0);
+  cell.step(back);
+  // A long one: fails on the max_lost_frames-th frame, standing still by then.
+  blind = cell.observe();
+  blind.target.visible = false;
+  for (int k = 1; k <= 8; ++k) {
+    const SkillCommand cmd = skill.tick(blind, Phase::kPreGrasp);
+    EXPECT_EQ(cmd.status, k < 8 ? SkillStatus::kHolding : SkillStatus::kFailed) << k;
+    if (k == 8) {
+      EXPECT_EQ(cmd.failure, SkillFailure::kFeaturesLost);
+    }
+  }
+  const SkillCommand after = skill.tick(blind, Phase::kPreGrasp);
+  EXPECT_EQ(after.status, SkillStatus::kFailed);
+  EXPECT_EQ(max_abs(after.qdot), 0.0);  // still
+}
+
+TEST(PickPlaceSkill, TransportWithoutAnyBinEstimateHoldsThenFails) {
+  SkillConfig c = test_config();
+  c.max_lost_frames = 6;
+  PickPlaceSkill skill(c, test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  cell.bin_hint = false;  // never seen, no estimate
+  SkillCommand cmd;
+  for (int k = 1; k <= 6; ++k) {
+    cmd = skill.tick(cell.observe(), Phase::kTransport);
+    EXPECT_EQ(cmd.status, k < 6 ? SkillStatus::kHolding : SkillStatus::kFailed);
+    EXPECT_EQ(max_abs(cmd.qdot), 0.0);  // started at rest, stays at rest
+  }
+  EXPECT_EQ(cmd.failure, SkillFailure::kFeaturesLost);
+}
+
+TEST(PickPlaceSkill, SteersTowardAnOutOfViewBinThenServos) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  ASSERT_FALSE(cell.observe().bin.visible);
+  SkillCommand cmd;
+  int steering = 0, servoing = 0;
+  for (int k = 0; k < 600 && cmd.status != SkillStatus::kPhaseDone; ++k) {
+    cmd = skill.tick(cell.observe(), Phase::kTransport);
+    ASSERT_NE(cmd.status, SkillStatus::kFailed) << failure_name(cmd.failure);
+    (cmd.servoing ? servoing : steering) += 1;
+    cell.step(cmd);
+  }
+  EXPECT_EQ(cmd.status, SkillStatus::kPhaseDone);
+  EXPECT_GT(steering, 0);
+  EXPECT_GT(servoing, 0);
+  // the TCP ended transport_height above the bin tag (ground truth)
+  const vpHomogeneousMatrix k_M_g = cell.w_M_k.inverse() * cell.w_M_e * kEMg;
+  EXPECT_NEAR(k_M_g[2][3], test_config().transport_height, 0.005);
+  EXPECT_LT(std::hypot(k_M_g[0][3], k_M_g[1][3]), 0.005);
+}
+
+TEST(PickPlaceSkill, MalformedInputOnAMoveHoldsThenFails) {
+  SkillConfig c = test_config();
+  c.max_lost_frames = 3;
+  PickPlaceSkill skill(c, test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  SkillObservation obs = cell.observe();
+  obs.e_J_e[0][0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(skill.tick(obs, Phase::kLift).status, SkillStatus::kHolding);
+  EXPECT_EQ(skill.tick(obs, Phase::kLift).status, SkillStatus::kHolding);
+  const SkillCommand cmd = skill.tick(obs, Phase::kLift);
+  EXPECT_EQ(cmd.status, SkillStatus::kFailed);
+  EXPECT_EQ(cmd.failure, SkillFailure::kInvalidInput);
+  EXPECT_TRUE(internal::all_finite(cmd.qdot));
+}
+
+TEST(PickPlaceSkill, StraightMovesGoTheirDistance) {
+  // Lift from the start pose: the TCP rises lift_height, orientation kept.
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  const vpHomogeneousMatrix w_M_g0 = cell.w_M_e * kEMg;
+  SkillCommand cmd;
+  int k = 0;
+  do {
+    cmd = skill.tick(cell.observe(), Phase::kLift);
+    cell.step(cmd);
+  } while (cmd.status != SkillStatus::kPhaseDone && ++k < 500);
+  ASSERT_EQ(cmd.status, SkillStatus::kPhaseDone);
+  const vpHomogeneousMatrix w_M_g1 = cell.w_M_e * kEMg;
+  EXPECT_NEAR(w_M_g1[2][3] - w_M_g0[2][3], test_config().lift_height, 0.003);
+  EXPECT_NEAR(w_M_g1[0][3], w_M_g0[0][3], 1e-3);
+  EXPECT_NEAR(w_M_g1[1][3], w_M_g0[1][3], 1e-3);
+  EXPECT_LT(angle_of(w_M_g0.inverse() * w_M_g1), vpMath::rad(0.2));
+}
+
+TEST(PickPlaceSkill, DesiredPosePutsTheTcpAboveTheTag) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  // camera at cd_M_t^-1 in the tag frame; TCP = that * c_M_g
+  const vpHomogeneousMatrix t_M_g = skill.desired_tag_pose(0.1).inverse() * kEMc.inverse() * kEMg;
+  EXPECT_NEAR(t_M_g[0][3], 0, 1e-12);
+  EXPECT_NEAR(t_M_g[1][3], 0, 1e-12);
+  EXPECT_NEAR(t_M_g[2][3], 0.1, 1e-12);
+  EXPECT_NEAR(t_M_g[2][2], -1, 1e-12);  // approach axis into the tag
+}
+
+TEST(SkillConfig, ViolationsNameTheField) {
+  EXPECT_NO_THROW(validate(SkillConfig{}));
+  SkillConfig c;
+  c.grasp_height = 0.2;
+  EXPECT_THAT([&] { validate(c); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "SkillConfig::grasp_height = 0.2. Violated constraint: grasp_height < pre_grasp_height")));
+  c = SkillConfig{};
+  c.phase_timeout[3] = 0;
+  EXPECT_THAT([&] { validate(c); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "SkillConfig::phase_timeout[grasp] = 0. Violated constraint: phase_timeout[grasp] > 0")));
+  c = SkillConfig{};
+  c.servo.period = -1;
+  EXPECT_THAT([&] { validate(c); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ServoConfig::period = -1")));
+  c = SkillConfig{};
+  c.max_lost_frames = 0;
+  EXPECT_THROW(PickPlaceSkill(c, test_camera(), kEMc, kEMg), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vbc::control
