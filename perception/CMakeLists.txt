@@ -12,5 +12,9 @@ vbc_add_component(perception
 # Offline calibration: boards, intrinsics, extrinsics, hand-eye, tag bundles.
 target_sources(vbc_perception PRIVATE
   src/calibration_board.cpp
-  src/intrinsic_calibration.cpp)
+  src/extrinsic_calibration.cpp
+  src/hand_eye_calibration.cpp
+  src/intrinsic_calibration.cpp
+  src/pose_statistics.cpp
+  src/tag_bundle_calibration.cpp)
 target_link_libraries(vbc_perception PRIVATE opencv_imgproc Eigen3::Eigen)

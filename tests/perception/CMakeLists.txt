@@ -1,2 +1,6 @@
 vbc_add_gtest(perception tag_family LIBS vbc::perception LABELS unit)
 vbc_add_gtest(perception intrinsic_calibration LIBS vbc::perception visp_robot visp_io opencv_calib3d LABELS unit)
+vbc_add_gtest(perception hand_eye_calibration LIBS vbc::perception LABELS unit)
+vbc_add_gtest(perception tag_bundle_calibration LIBS vbc::perception LABELS unit)
+vbc_add_gtest(perception extrinsic_calibration LIBS vbc::perception visp_robot LABELS unit)
+vbc_add_gtest(perception pose_statistics LIBS vbc::perception LABELS unit)
