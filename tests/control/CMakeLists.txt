@@ -6,3 +6,8 @@ vbc_add_gtest(control damped_inverse LIBS vbc::control LABELS unit)
 vbc_add_gtest(control visual_servo LIBS vbc::control visp_robot LABELS unit)
 vbc_add_gtest(control visual_servo_arm LIBS vbc::control visp_robot LABELS unit)
 vbc_add_gtest(control pick_place_skill LIBS vbc::control LABELS unit)
+# The skill test links vbc::control alone: its shared-library closure must not hold visp_robot.
+add_test(NAME control.no_visp_robot
+         COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_control_pick_place_skill>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/control/no_visp_robot.cmake)
+set_tests_properties(control.no_visp_robot PROPERTIES LABELS "control;unit")
