@@ -2,3 +2,4 @@
 # the renderer, bad input.
 vbc_add_gtest(sim arm LIBS vbc::sim ${urdfdom_LIBRARIES} LABELS unit)
 vbc_add_gtest(sim world LIBS vbc::sim LABELS unit)
+vbc_add_gtest(sim renderer LIBS vbc::sim LABELS unit)
