@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
+#include <visp3/core/vpPoint.h>
 #include <visp3/core/vpThetaUVector.h>
 
 #include "vbc/control/command_limits.hpp"
@@ -64,17 +67,67 @@ PickPlaceSkill::PickPlaceSkill(const SkillConfig& config, const vpCameraParamete
   if (!finite(e_M_g) || !e_M_g.isAnHomogeneousMatrix(1e-6)) {
     throw std::invalid_argument("PickPlaceSkill: e_M_g is not a finite rigid transformation");
   }
+  task_.grasp_height = config_.grasp_height;
+}
+
+void PickPlaceSkill::set_task(const SkillTask& task) {
+  if (!(task.grasp_height < config_.pre_grasp_height)) {
+    std::ostringstream msg;
+    msg << "SkillTask::grasp_height = " << task.grasp_height
+        << ". Violated constraint: grasp_height < SkillConfig::pre_grasp_height ("
+        << config_.pre_grasp_height << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  if (!finite(task.tag_M_place) || !task.tag_M_place.isAnHomogeneousMatrix(1e-6)) {
+    throw std::invalid_argument("SkillTask::tag_M_place is not a finite rigid transformation");
+  }
+  task_ = task;
+  phase_.reset();
+  b_M_target_seen_.reset();
+  b_M_bin_seen_.reset();
 }
 
 ServoConfig PickPlaceSkill::bin_servo_config(const SkillConfig& config) {
   ServoConfig c = config.servo;
   if (config.bin_tag_size > 0) c.tag_size = config.bin_tag_size;
+  // The place point may lie beside the bin tag: turning the goal by pi about the tag's centre
+  // would move it, so the bin servo keeps the goal as given (transport_yaw() chooses the yaw).
+  c.choose_closest_desired = false;
   return c;
 }
 
-vpHomogeneousMatrix PickPlaceSkill::desired_tag_pose(double tcp_height) const {
-  const vpHomogeneousMatrix t_M_g(0, 0, tcp_height, M_PI, 0, 0);  // TCP z into the tag
-  return (t_M_g * g_M_c_).inverse();
+vpHomogeneousMatrix PickPlaceSkill::desired_tag_pose(double tcp_height,
+                                                     const vpHomogeneousMatrix& t_M_p,
+                                                     double yaw) const {
+  const vpHomogeneousMatrix p_M_g = vpHomogeneousMatrix(0, 0, tcp_height, 0, 0, yaw) *
+                                    vpHomogeneousMatrix(0, 0, 0, M_PI, 0, 0);  // z into the tag
+  return (t_M_p * p_M_g * g_M_c_).inverse();
+}
+
+double PickPlaceSkill::transport_yaw() const {
+  // Score: how far toward the image border the bin tag's corners fall, relative to the
+  // principal point (the image taken as 2 u0 x 2 v0); the lowest wins.
+  const vpCameraParameters& cam = bin_servo_.camera();
+  const double h = bin_servo_.config().tag_size / 2;
+  double best_yaw = 0.0, best = HUGE_VAL;
+  for (int i = 0; i < 72; ++i) {
+    const double yaw = i * M_PI / 36;
+    const vpHomogeneousMatrix c_M_t =
+        desired_tag_pose(config_.transport_height, task_.tag_M_place, yaw);
+    double score = 0;
+    for (vpPoint p : {vpPoint(-h, -h, 0), vpPoint(h, -h, 0), vpPoint(h, h, 0), vpPoint(-h, h, 0)}) {
+      p.track(c_M_t);
+      if (p.get_Z() <= config_.servo.min_depth) score = HUGE_VAL;
+      const double du = std::fabs(p.get_x() * cam.get_px()) / cam.get_u0();
+      const double dv = std::fabs(p.get_y() * cam.get_py()) / cam.get_v0();
+      score = std::max(score, std::max(du, dv));
+    }
+    if (score < best - 1e-12) {
+      best = score;
+      best_yaw = yaw;
+    }
+  }
+  return best_yaw;
 }
 
 double PickPlaceSkill::gripper_for(Phase p) const {
@@ -115,7 +168,11 @@ void PickPlaceSkill::enter(Phase phase, const SkillObservation& obs) {
     case Phase::kTransport: height = config_.transport_height; break;
     default: return;
   }
-  if (servo.set_target(desired_tag_pose(height)) != ServoStatus::kRunning) {
+  const bool to_bin = phase == Phase::kTransport;
+  if (to_bin) transport_yaw_ = transport_yaw();
+  const vpHomogeneousMatrix target =
+      to_bin ? desired_tag_pose(height, task_.tag_M_place, transport_yaw_) : desired_tag_pose(height);
+  if (servo.set_target(target) != ServoStatus::kRunning) {
     failed_ = true;
     failure_ = SkillFailure::kInvalidTarget;
   }
@@ -152,12 +209,17 @@ void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo
                      : phase_ == Phase::kPreGrasp ? config_.pre_grasp_height
                                                   : config_.transport_height;
     if (b_M_t && valid_arm_input(obs) && finite(*b_M_t) && b_M_t->isAnHomogeneousMatrix(1e-6)) {
-      const vpHomogeneousMatrix t_M_g(0, 0, h, M_PI, 0, 0);
+      // the TCP goal in the base frame, = b_M_t * (desired c_M_t)^-1 * c_M_g
+      const vpHomogeneousMatrix c_M_g = g_M_c_.inverse();
       const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
-      const vpHomogeneousMatrix turn(0, 0, 0, 0, 0, M_PI);
-      const vpHomogeneousMatrix a = *b_M_t * t_M_g, b = *b_M_t * turn * t_M_g;
-      // a square tag: the goal turned by pi about the tag normal is as good, take the closer
-      b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
+      if (to_bin) {
+        b_M_g_goal_ = *b_M_t * desired_tag_pose(h, task_.tag_M_place, transport_yaw_).inverse() * c_M_g;
+      } else {
+        // a square tag: the goal turned by pi about the tag normal is as good, take the closer
+        const vpHomogeneousMatrix a = *b_M_t * desired_tag_pose(h).inverse() * c_M_g;
+        const vpHomogeneousMatrix b = *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), M_PI).inverse() * c_M_g;
+        b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
+      }
       if (straight_move(obs, out) && out.move_remaining > config_.move_tolerance) {
         lost_frames_ = 0;
         out.status = SkillStatus::kRunning;
@@ -249,7 +311,7 @@ void PickPlaceSkill::move_phase(const SkillObservation& obs, SkillCommand& out) 
     auto up = [](double dz) { return vpHomogeneousMatrix(0, 0, dz, 0, 0, 0); };
     switch (*phase_) {
       case Phase::kDescend:
-        b_M_g_goal_ = b_M_g * up(config_.pre_grasp_height - config_.grasp_height);
+        b_M_g_goal_ = b_M_g * up(config_.pre_grasp_height - task_.grasp_height);
         break;
       case Phase::kLift: b_M_g_goal_ = up(config_.lift_height) * b_M_g; break;
       case Phase::kPlace: b_M_g_goal_ = up(-config_.place_drop) * b_M_g; break;

@@ -110,9 +110,9 @@ struct Cell {
     if (holding) {
       opening = std::max(opening, kBoxWidth);
       w_M_o = w_M_e * e_M_o;
-      if (target > kBoxWidth + 0.005) {  // released: drops straight down onto the bin floor
+      if (target > kBoxWidth + 0.005) {  // released: drops straight down onto the floor
         holding = false;
-        w_M_o[2][3] = w_M_k[2][3] + kBoxHeight / 2;
+        w_M_o[2][3] = kBoxHeight / 2;
       }
     }
   }
@@ -186,6 +186,8 @@ TEST(PickPlaceSkill, FullPickPlaceVisitsThePhasesInOrderAndPlacesTheObject) {
 }
 
 TEST(PickPlaceSkill, TwentySeededCellsAllSucceed) {
+  SkillTask task;
+  task.grasp_height = -kBoxHeight / 2;
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < 20; ++i) {
@@ -199,6 +201,7 @@ TEST(PickPlaceSkill, TwentySeededCellsAllSucceed) {
                                     0.1 * u(rng), 0.5 * u(rng));
     cell.w_M_e = w_M_g * kEMg.inverse();
     PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+    skill.set_task(task);
     const Episode ep = run_episode(skill, cell);
     EXPECT_FALSE(ep.failed) << "cell " << i << ": " << phase_name(ep.last.phase) << " "
                             << failure_name(ep.last.failure);
@@ -207,6 +210,32 @@ TEST(PickPlaceSkill, TwentySeededCellsAllSucceed) {
     const double dx = cell.w_M_o[0][3] - cell.w_M_k[0][3], dy = cell.w_M_o[1][3] - cell.w_M_k[1][3];
     EXPECT_LT(std::hypot(dx, dy), 0.01) << "cell " << i;
   }
+}
+
+TEST(PickPlaceSkill, PlacesAtTheTasksPlacePointBesideTheBinTag) {
+  // As in the simulated cell: the bin's tag lies on the table in front of the bin.
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillTask task;
+  task.grasp_height = -kBoxHeight / 2;
+  task.tag_M_place = vpHomogeneousMatrix(0.0, 0.09, 0.0, 0, 0, 0);
+  skill.set_task(task);
+  Cell cell = standard_cell();
+  const Episode ep = run_episode(skill, cell);
+  ASSERT_FALSE(ep.failed) << phase_name(ep.last.phase) << " " << failure_name(ep.last.failure);
+  const vpHomogeneousMatrix w_M_p = cell.w_M_k * task.tag_M_place;
+  EXPECT_LT(std::hypot(cell.w_M_o[0][3] - w_M_p[0][3], cell.w_M_o[1][3] - w_M_p[1][3]), 0.01);
+}
+
+TEST(PickPlaceSkill, RejectsABadTask) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillTask task;
+  task.grasp_height = 0.5;
+  EXPECT_THAT([&] { skill.set_task(task); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "SkillTask::grasp_height = 0.5. Violated constraint: grasp_height < SkillConfig::pre_grasp_height")));
+  task = SkillTask{};
+  task.tag_M_place[0][0] = 2;
+  EXPECT_THROW(skill.set_task(task), std::invalid_argument);
 }
 
 TEST(PickPlaceSkill, GripperCommandFollowsThePhase) {

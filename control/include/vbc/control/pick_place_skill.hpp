@@ -91,6 +91,16 @@ struct SkillCommand {
   double move_remaining = 0.0;  ///< [m] left on a straight move
 };
 
+/// The geometry of one pick-and-place, from the object's class and the bin (scenario data).
+struct SkillTask {
+  /// TCP height above the object's tag at grasp [m] (the tag is on the top face: minus half the
+  /// object's height puts the pads around its middle). Must be below the pre-grasp height.
+  double grasp_height = -0.02;
+  /// Pose, in the bin tag's frame, of the point above which the object is placed (the bin's
+  /// centre at tag level, z along the tag's z). Identity: the tag itself.
+  vpHomogeneousMatrix tag_M_place;
+};
+
 /// The pick-and-place phase machine. Owns two VisualServo, hence neither copyable nor movable.
 class PickPlaceSkill {
  public:
@@ -110,9 +120,25 @@ class PickPlaceSkill {
   /// Forgets the current phase: the next tick enters its phase anew.
   void reset() noexcept;
 
-  /// The desired tag pose in the camera frame that puts the TCP `tcp_height` above the tag,
-  /// approach axis into the tag, TCP x along the tag's x.
-  vpHomogeneousMatrix desired_tag_pose(double tcp_height) const;
+  /// Sets the geometry of the next pick-and-place (and forgets the current phase and the
+  /// remembered tag sightings). Initially: grasp_height from the config, place at the bin tag.
+  /// @throws std::invalid_argument for a non-finite or non-rigid tag_M_place or a grasp
+  /// height not below the pre-grasp height.
+  void set_task(const SkillTask& task);
+  const SkillTask& task() const { return task_; }
+
+  /// The desired tag pose in the camera frame that puts the TCP `tcp_height` above the point
+  /// t_M_p of the tag (default its centre), approach axis into the tag, TCP x along the tag's
+  /// x turned by `yaw` [rad] about the tag's z.
+  vpHomogeneousMatrix desired_tag_pose(double tcp_height,
+                                       const vpHomogeneousMatrix& t_M_p = vpHomogeneousMatrix(),
+                                       double yaw = 0.0) const;
+
+  /// The yaw of the place pose for transport: the object's yaw in the bin is free, so the TCP
+  /// is turned about the place point until the bin tag's corners fall farthest from the image
+  /// border, the image taken as 2 u0 x 2 v0 (the wrist camera is off the approach axis; with
+  /// the place point beside the tag a bad yaw puts the tag out of view).
+  double transport_yaw() const;
 
   const SkillConfig& config() const { return config_; }
   /// The servo on the object tags, and the one on the bin tags.
@@ -136,6 +162,7 @@ class PickPlaceSkill {
   double gripper_for(Phase phase) const;
 
   SkillConfig config_;
+  SkillTask task_;
   vpHomogeneousMatrix e_M_c_;
   vpHomogeneousMatrix e_M_g_;
   vpHomogeneousMatrix g_M_c_;
@@ -153,6 +180,7 @@ class PickPlaceSkill {
   bool last_tick_servo_ = false;
   bool seen_in_phase_ = false;
   vpHomogeneousMatrix b_M_g_goal_;
+  double transport_yaw_ = 0.0;
   std::optional<vpHomogeneousMatrix> b_M_target_seen_, b_M_bin_seen_;
   vpColVector qdot_prev_;
 };

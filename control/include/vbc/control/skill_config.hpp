@@ -20,7 +20,7 @@ struct SkillConfig {
 
   /// TCP height above the object's tag at the end of approach, pre-grasp and grasp [m]. The
   /// grasp height is usually negative: the tag is on top of the object, the pads close
-  /// around its middle.
+  /// around its middle; it is the default of SkillTask::grasp_height (per object class).
   double approach_height = 0.20;
   double pre_grasp_height = 0.10;
   double grasp_height = -0.02;
