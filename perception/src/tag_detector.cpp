@@ -1,6 +1,7 @@
 #include "vbc/perception/tag_detector.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -9,12 +10,15 @@
 #include <apriltag/apriltag.h>
 
 #include "apriltag_family_table.hpp"
+#include "corner_refinement.hpp"
 
 namespace vbc::perception {
 namespace {
 
 // libapriltag puts pixel centres at +0.5 (the top-left pixel spans [0,1]); ViSP at integers.
 constexpr double kAprilTagToVispPx = -0.5;
+// Smallest image side, before and after decimation, handed to libapriltag.
+constexpr unsigned kMinSidePx = 8;
 
 template <typename T>
 [[noreturn]] void violated(const char* field, const T& value, const std::string& constraint) {
@@ -25,6 +29,19 @@ template <typename T>
 
 vpImagePoint to_visp(const double p[2]) {
   return vpImagePoint(p[1] + kAprilTagToVispPx, p[0] + kAprilTagToVispPx);  // (i=v, j=u)
+}
+
+// Intersection of the quad's diagonals (the projection of the tag centre); `fallback` when
+// they are parallel.
+vpImagePoint diagonal_intersection(const std::array<vpImagePoint, 4>& c, const vpImagePoint& fallback) {
+  const double x1 = c[0].get_u(), y1 = c[0].get_v(), x2 = c[2].get_u(), y2 = c[2].get_v();
+  const double x3 = c[1].get_u(), y3 = c[1].get_v(), x4 = c[3].get_u(), y4 = c[3].get_v();
+  const double den = (x1 - x2) * (y3 - y4) - (y1 - y2) * (x3 - x4);
+  if (std::abs(den) < 1e-9) return fallback;
+  const double t = ((x1 - x3) * (y3 - y4) - (y1 - y3) * (x3 - x4)) / den;
+  vpImagePoint p;
+  p.set_uv(x1 + t * (x2 - x1), y1 + t * (y2 - y1));
+  return p;
 }
 
 }  // namespace
@@ -45,8 +62,18 @@ void TagDetectorConfig::validate() const {
   if (!(decode_sharpening >= 0.0)) {
     violated("decode_sharpening", decode_sharpening, "decode_sharpening >= 0");
   }
-  if (max_corrected_bits < 0 || max_corrected_bits > 3) {
-    violated("max_corrected_bits", max_corrected_bits, "0 <= max_corrected_bits <= 3");
+  if (max_corrected_bits && (*max_corrected_bits < 0 || *max_corrected_bits > 3)) {
+    violated("max_corrected_bits", *max_corrected_bits, "0 <= max_corrected_bits <= 3");
+  }
+}
+
+int TagDetectorConfig::corrected_bits(TagFamily family) const {
+  if (max_corrected_bits) return *max_corrected_bits;
+  switch (family) {
+    case TagFamily::kCircle49h12:
+    case TagFamily::kCustom48h12:
+    case TagFamily::kStandard52h13: return 1;
+    default: return 2;
   }
 }
 
@@ -71,7 +98,7 @@ TagDetector::TagDetector(TagDetectorConfig config) : config_(std::move(config)) 
                                std::string(family_name(family)));
     }
     apriltag_detector_add_family_bits(detector_.get(), families_.back().get(),
-                                      config_.max_corrected_bits);
+                                      config_.corrected_bits(family));
   }
 }
 
@@ -84,6 +111,14 @@ std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& imag
     throw std::invalid_argument("TagDetector::detect: empty image (" +
                                 std::to_string(image.getWidth()) + "x" +
                                 std::to_string(image.getHeight()) + ")");
+  }
+  // libapriltag 3.3 crashes on images of a few pixels (after decimation); none of them can
+  // hold a decodable tag anyway.
+  const double decimated_side =
+      std::min(image.getWidth(), image.getHeight()) / config_.quad_decimate;
+  if (std::min(image.getWidth(), image.getHeight()) < kMinSidePx ||
+      decimated_side < kMinSidePx) {
+    return {};
   }
   // vpImage rows are contiguous (stride = width). libapriltag reads the buffer only (it copies
   // before blurring or decimating), so the const_cast is safe.
@@ -106,6 +141,14 @@ std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& imag
     d.center = to_visp(det->c);
     d.decision_margin = det->decision_margin;
     d.hamming = det->hamming;
+    if (config_.refine_corners) {
+      const int black_bits = static_cast<int>(
+          std::lround(black_square_fraction(d.family) * total_width_bits(d.family)));
+      if (internal::refine_tag_corners(image, d.corners, black_bits)) {
+        // The centre is the intersection of the diagonals (perspective-exact).
+        d.center = diagonal_intersection(d.corners, d.center);
+      }
+    }
     out.push_back(d);
   }
   // libapriltag's order depends on threading; make it deterministic.

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <visp3/core/vpImage.h>
@@ -31,11 +32,21 @@ struct TagDetectorConfig {
   double quad_sigma = 0.0;
   /// Snap quad edges to strong gradients of the full image (improves corners when decimating).
   bool refine_edges = true;
+  /// vbc's sub-pixel corner refinement after libapriltag's: each outer edge is relocated from
+  /// bilinear intensity profiles and the fitted lines are intersected. On sharp renders it cuts
+  /// the worst corner error from 0.26 to 0.07 px; on the real, blurred AprilTag.pgm it moves
+  /// poses up to 7 mrad away from ViSP's recorded ones without a better reprojection fit, so
+  /// it is off by default (use it on rendered images). Tags with bits under 3 px are skipped.
+  bool refine_corners = false;
   /// Sharpening of the decoded bit samples (>= 0).
   double decode_sharpening = 0.25;
-  /// Bit errors corrected when decoding, 0 to 3 (libapriltag's default 2; 3 needs much memory
-  /// for the big families).
-  int max_corrected_bits = 2;
+  /// Bit errors corrected when decoding, 0 to 3; unset = automatic: libapriltag's default 2,
+  /// but 1 for circle49h12, custom48h12 and standard52h13, whose 2-bit decode tables take
+  /// 35 to 75 s and several GiB to build (measured; standard41h12 takes 1 s).
+  std::optional<int> max_corrected_bits;
+
+  /// The bits corrected for `family` under this config.
+  int corrected_bits(TagFamily family) const;
 
   /// @throws std::invalid_argument "TagDetectorConfig::<field> = <value>. Violated constraint: ..."
   void validate() const;
@@ -73,7 +84,8 @@ class TagDetector {
   TagDetector(TagDetector&&) noexcept;
   TagDetector& operator=(TagDetector&&) noexcept;
 
-  /// Every tag of the configured families in `image`.
+  /// Every tag of the configured families in `image`. Images under 8 px a side (before or
+  /// after decimation) hold no decodable tag and give none.
   /// @throws std::invalid_argument if the image is empty.
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
 
