@@ -576,7 +576,7 @@ void World::Impl::build_scene() {
     const ContactMaterial mat(config.contact_stiffness, config.contact_dissipation, o.friction,
                               o.friction, 0.0);
     body.addContactSurface(Transform(), ContactSurface(geom, mat));
-    body.addDecoration(deco.getTransform(), deco.setColor(col));
+    body.addDecoration(Transform(), deco.setColor(col));  // deco carries its own transform
     MobilizedBody::Free free(matter.Ground(), Transform(), body, Transform());
     Constraint::Weld weld(matter.updMobilizedBody(tcp.body), tcp.B_X_L, free, Transform());
     weld.setDisabledByDefault(true);
@@ -601,7 +601,7 @@ void World::Impl::build_scene() {
     ground.addDecoration(G_X_K * Transform(Vec3(0, 0, 0.0002)),
                          DecorativeBrick(Vec3(hx, hy, 0.0002)).setColor(col * 0.8));
     const double off = hx + 2 * t + 0.006 + 0.5 * b.tag.size * tag_image_scale(b.tag.family);
-    add_tag(GroundIndex, G_X_K * Transform(Vec3(-off, 0, 0.0006)), b.tag);
+    add_tag(GroundIndex, G_X_K * Transform(Vec3(off, 0, 0.0006)), b.tag);
   }
 
   for (MobilizedBodyIndex i(0); i < matter.getNumBodies(); ++i) {

@@ -3,3 +3,4 @@
 vbc_add_gtest(sim arm LIBS vbc::sim ${urdfdom_LIBRARIES} LABELS unit)
 vbc_add_gtest(sim world LIBS vbc::sim LABELS unit)
 vbc_add_gtest(sim renderer LIBS vbc::sim LABELS unit)
+vbc_add_gtest(sim rendered_tag LIBS vbc::sim vbc::perception LABELS integration)

@@ -64,8 +64,9 @@ struct ObjectConfig {
   vpHomogeneousMatrix w_M_o;
 };
 
-/// A bin: a tray standing on the table, open at the top, with its tag on the table in front
-/// of it (outside the walls, so contents never hide it).
+/// A bin: a tray standing on the table, open at the top, with its tag lying on the table beside
+/// its +x wall (outside the walls, so contents never hide it; +x faces away from the arm in
+/// the bundled scenarios, towards the scene camera).
 struct BinConfig {
   std::string name = "bin";
   std::vector<std::string> classes;  ///< object classes that belong in this bin
