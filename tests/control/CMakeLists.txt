@@ -11,3 +11,4 @@ add_test(NAME control.no_visp_robot
          COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_control_pick_place_skill>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/control/no_visp_robot.cmake)
 set_tests_properties(control.no_visp_robot PROPERTIES LABELS "control;unit")
+vbc_add_gtest(control pick_place_skill_arm LIBS vbc::control LABELS unit)

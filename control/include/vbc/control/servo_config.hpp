@@ -46,8 +46,8 @@ struct ServoConfig {
   /// Adaptive gain lambda(x) = a exp(-b x) + c with x = |J+ e|_inf (vpAdaptiveGain):
   /// lambda(0) = gain_at_zero, lambda(inf) = gain_at_infinity, lambda'(0) = gain_slope_at_zero.
   /// gain_at_zero == gain_at_infinity gives a constant gain.
-  double gain_at_zero = 1.5;
-  double gain_at_infinity = 0.4;
+  double gain_at_zero = 3.0;
+  double gain_at_infinity = 1.0;
   double gain_slope_at_zero = 30.0;
 
   /// Continuous start: computeControlLaw(t, qdot_0) so that the command starts at the velocity

@@ -40,7 +40,7 @@ struct SkillConfig {
 
   /// Straight moves (descend, lift, place, retreat): TCP speed [m/s], the proportional gain
   /// that slows it near the end [1/s], and the distance at which a move is done [m].
-  double move_speed = 0.08;
+  double move_speed = 0.12;
   double move_gain = 2.0;
   double move_tolerance = 0.002;
 
@@ -55,8 +55,8 @@ struct SkillConfig {
   int max_lost_frames = 10;
 
   /// Time limit of each phase [s], indexed by Phase.
-  std::array<double, kPhaseCount> phase_timeout = {10.0, 10.0, 5.0, 2.0, 4.0,
-                                                   12.0, 4.0, 2.0, 4.0};
+  std::array<double, kPhaseCount> phase_timeout = {15.0, 10.0, 5.0, 2.0, 4.0,
+                                                   20.0, 4.0, 2.0, 4.0};
 };
 
 /// Throws std::invalid_argument naming the first field that breaks its constraint (the servo's
