@@ -18,9 +18,10 @@
 namespace vbc::perception {
 namespace {
 
-// Two refined candidates closer than this are the same minimum.
-constexpr double kSameRotationRad = 0.01;
-constexpr double kSameTranslationM = 1e-3;
+// Two refined candidates closer than this are the same minimum (VVS stops early in the flat
+// valley of a nearly fronto-parallel tag, leaving copies of one minimum a few 0.01 rad apart).
+constexpr double kSameRotationRad = 0.05;
+constexpr double kSameTranslationM = 5e-3;
 // With a previous pose, a solution at most this much worse than the best may be chosen.
 constexpr double kPreviousRmsRatio = 2.0;
 constexpr double kPreviousRmsSlackPx = 0.5;
@@ -42,6 +43,26 @@ bool finite_pose(const vpHomogeneousMatrix& M) {
     }
   }
   return true;
+}
+
+// True for a strictly convex quadrilateral of at least kMinQuadAreaPx2 (either winding): the
+// image of a square seen from its front. Collinear or crossed corners have no pose.
+bool convex_quad(const std::array<vpImagePoint, 4>& c) {
+  constexpr double kMinQuadAreaPx2 = 1.0;
+  int sign = 0;
+  double area2 = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const vpImagePoint& a = c[k];
+    const vpImagePoint& b = c[(k + 1) % 4];
+    const vpImagePoint& n = c[(k + 2) % 4];
+    const double cross = (b.get_u() - a.get_u()) * (n.get_v() - b.get_v()) -
+                         (b.get_v() - a.get_v()) * (n.get_u() - b.get_u());
+    const int s = (cross > 0) - (cross < 0);
+    if (s == 0 || (sign != 0 && s != sign)) return false;
+    sign = s;
+    area2 += a.get_u() * b.get_v() - b.get_u() * a.get_v();
+  }
+  return std::abs(area2) / 2.0 >= kMinQuadAreaPx2;
 }
 
 }  // namespace
@@ -98,6 +119,16 @@ TagPose estimate_tag_pose(const std::array<vpImagePoint, 4>& corners,
                                 ". Violated constraint: tag_size_m > 0");
   }
   check_camera_parameters(cam);
+  for (const auto& c : corners) {
+    if (!std::isfinite(c.get_u()) || !std::isfinite(c.get_v())) {
+      throw std::runtime_error("estimate_tag_pose: non-finite corner");
+    }
+  }
+  if (!convex_quad(corners)) {
+    throw std::runtime_error("estimate_tag_pose: corners (" + std::to_string(corners[0].get_u()) +
+                             ", " + std::to_string(corners[0].get_v()) +
+                             ") ... do not form a convex quadrilateral: no pose");
+  }
 
   const auto model = tag_corner_points(tag_size_m);
   std::vector<vpPoint> points(model.begin(), model.end());
