@@ -7,3 +7,4 @@ vbc_add_gtest(perception tag_bundle_calibration LIBS vbc::perception LABELS unit
 vbc_add_gtest(perception extrinsic_calibration LIBS vbc::perception visp_robot LABELS unit)
 vbc_add_gtest(perception pose_statistics LIBS vbc::perception LABELS unit)
 vbc_add_gtest(perception tag_pose LIBS vbc::perception LABELS unit)
+vbc_add_gtest(perception calibration_board LIBS vbc::perception visp_robot LABELS unit)
