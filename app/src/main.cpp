@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   CommandBody body;
+  add_board_command(root, body);
   add_policy_commands(root, body);
 
   try {

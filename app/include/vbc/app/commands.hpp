@@ -21,6 +21,7 @@ enum ExitCode : int {
 };
 
 // Each registers one subcommand on `root`; when the user selects it, `body` is set.
+void add_board_command(CLI::App& root, CommandBody& body);
 void add_policy_commands(CLI::App& root, CommandBody& body);  // train, eval, export
 
 }  // namespace vbc::app
