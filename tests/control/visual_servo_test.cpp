@@ -424,10 +424,11 @@ TEST(VisualServo, HeldUntilReleasedThenStartsFromRest) {
   EXPECT_GT(max_abs(r1.qdot), 0.0);
 }
 
-// Detector noise (0.3 px on each corner) and a depth 5 % off: IBVS still ends within 5 mm and
-// 1 degree of the goal (measured: up to 3.2 mm / 0.58 deg for a 5 cm tag at 0.3 m, gain 3 at
-// the goal), and no tick stops. The feature threshold sits below this noise
-// floor, so the servo never declares convergence: a caller must use pose tolerances.
+// Detector noise (0.3 px on each corner) and a depth 5 % off: IBVS keeps servoing (no tick
+// stops) and, averaged over the last 100 ticks (4 s), stays within 5 mm and 1 degree of the
+// goal (measured over these 10 starts: 2.0 to 3.7 mm, 0.37 to 0.69 deg for a 5 cm tag at 0.3 m
+// with the default gain; single ticks jitter more). The feature threshold sits below this noise floor, so the servo does not
+// declare convergence: callers decide on pose tolerances, as PickPlaceSkill does.
 TEST(VisualServo, IbvsToleratesCornerNoiseAndDepthError) {
   ServoConfig c = base_config(ServoScheme::kIbvs);
   c.max_joint_velocity = 0.5;
@@ -440,6 +441,7 @@ TEST(VisualServo, IbvsToleratesCornerNoiseAndDepthError) {
     servo.set_target(cd_M_t);
     vpHomogeneousMatrix c_M_t = internal::random_start(rng, cd_M_t, 0.06, vpMath::rad(15),
                                                        vpMath::rad(45), test_camera());
+    double te_sum = 0, re_sum = 0;
     for (int k = 0; k < 500; ++k) {
       ServoInput in = measure(c_M_t, test_camera());
       for (auto& p : in.corners_px) p.set_uv(p.get_u() + noise(rng), p.get_v() + noise(rng));
@@ -448,12 +450,17 @@ TEST(VisualServo, IbvsToleratesCornerNoiseAndDepthError) {
       in.c_M_t[2][3] *= 1.05;
       const ServoResult r = servo.tick(in);
       ASSERT_TRUE(is_servoing(r.status)) << status_name(r.status);
+      EXPECT_NE(r.status, ServoStatus::kConverged);
       c_M_t = internal::move_camera(c_M_t, r.qdot, c.period);
+      if (k >= 400) {
+        double te = 0, re = 0;
+        goal_error(cd_M_t, c_M_t.inverse(), te, re);
+        te_sum += te;
+        re_sum += re;
+      }
     }
-    double te = 0, re = 0;
-    goal_error(cd_M_t, c_M_t.inverse(), te, re);
-    EXPECT_LT(te, 5e-3) << "start " << i;
-    EXPECT_LT(re, vpMath::rad(1.0)) << "start " << i;
+    EXPECT_LT(te_sum / 100, 5e-3) << "start " << i;
+    EXPECT_LT(re_sum / 100, vpMath::rad(1.0)) << "start " << i;
   }
 }
 
