@@ -4,9 +4,12 @@ vbc_add_component(perception
   SOURCES
     src/apriltag_family_table.cpp
     src/corner_refinement.cpp
+    src/scene_estimator.cpp
+    src/scene_registry.cpp
     src/tag_detector.cpp
     src/tag_family.cpp
     src/tag_pose.cpp
+    src/tag_tracker.cpp
   PUBLIC_DEPS visp_core visp_vision visp_klt visp_mbt opencv_core
   PRIVATE_DEPS apriltag::apriltag opencv_calib3d opencv_imgproc)
 

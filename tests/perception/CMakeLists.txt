@@ -8,3 +8,6 @@ vbc_add_gtest(perception extrinsic_calibration LIBS vbc::perception visp_robot L
 vbc_add_gtest(perception pose_statistics LIBS vbc::perception LABELS unit)
 vbc_add_gtest(perception tag_pose LIBS vbc::perception LABELS unit)
 vbc_add_gtest(perception calibration_board LIBS vbc::perception visp_robot LABELS unit)
+vbc_add_gtest(perception tag_tracker LIBS vbc::perception visp_robot apriltag::apriltag opencv_imgproc
+              LABELS unit)
+vbc_add_gtest(perception scene_estimator LIBS vbc::perception LABELS unit)

@@ -292,12 +292,12 @@ TEST(SyntheticRenders, RefinedCornersWithinPointTwoPixelOfTheProjection) {
   EXPECT_LT(worst, 0.2);
 }
 
-TEST(SyntheticRenders, LibapriltagCornersWithinPointFourPixelOfTheProjection) {
+TEST(SyntheticRenders, LibapriltagCornersWithinAThirdOfAPixelOfTheProjection) {
   // Without vbc's refinement: libapriltag reads whole pixels along each edge normal, so its
-  // corners carry up to about 0.3 px of error on these renders (this bound documents it).
+  // corners carry 0.1 to 0.3 px of error on such renders (0.33 px worst over 40 poses).
   const double worst = worst_corner_error_px(false);
   RecordProperty("worst_corner_error_px", std::to_string(worst));
-  EXPECT_LT(worst, 0.4);
+  EXPECT_LT(worst, 0.35);
 }
 
 TEST(SyntheticRenders, SeveralFamiliesInOneImage) {
