@@ -97,7 +97,9 @@ json report_to_json(const HeadReport& r) {
 
 // ---- schedule, shuffling, losses ---------------------------------------------------------------
 
-double lr_at(const PolicyConfig& c, int epoch0) {
+}  // namespace
+
+double learning_rate(const PolicyConfig& c, int epoch0) {
   switch (c.schedule) {
     case LrSchedule::kConstant: return c.lr;
     case LrSchedule::kStep: return c.lr * std::pow(0.1, epoch0 / c.lr_step_epochs);
@@ -108,6 +110,8 @@ double lr_at(const PolicyConfig& c, int epoch0) {
   }
   return c.lr;
 }
+
+namespace {
 
 std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoch) {
   std::vector<std::size_t> order(n);
@@ -361,7 +365,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
     PassResult val;
     for (int epoch = start + 1; epoch <= cfg.epochs; ++epoch) {
       const auto t0 = std::chrono::steady_clock::now();
-      const double lr = lr_at(cfg, epoch - 1);
+      const double lr = learning_rate(cfg, epoch - 1);
       for (auto& g : optimizer->param_groups()) g.options().set_lr(lr);
       net->train();
       BatchPrefetcher pf(train_inputs, epoch_order(train_inputs.size(), cfg.seed, epoch), cfg.batch, info.norm,

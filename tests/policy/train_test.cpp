@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -168,6 +169,58 @@ TEST(Export, CheckpointAloneGivesTheSameOnnx) {
   EXPECT_THAT([&] { export_checkpoint(dir.path / "junk.pt", dir.path / "x"); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("not a readable vbc checkpoint")));
   EXPECT_FALSE(fs::exists(dir.path / "x"));
+}
+
+}  // namespace
+}  // namespace vbc::policy
+
+namespace vbc::policy {
+namespace {
+
+TEST(Schedule, LearningRatePerEpoch) {
+  PolicyConfig c;
+  c.lr = 0.1;
+  c.epochs = 10;
+  c.schedule = LrSchedule::kConstant;
+  EXPECT_DOUBLE_EQ(learning_rate(c, 7), 0.1);
+  c.schedule = LrSchedule::kStep;
+  c.lr_step_epochs = 3;
+  EXPECT_DOUBLE_EQ(learning_rate(c, 2), 0.1);
+  EXPECT_NEAR(learning_rate(c, 3), 0.01, 1e-15);
+  EXPECT_NEAR(learning_rate(c, 6), 0.001, 1e-15);
+  c.schedule = LrSchedule::kCosine;
+  EXPECT_DOUBLE_EQ(learning_rate(c, 0), 0.1);
+  EXPECT_NEAR(learning_rate(c, 5), 0.001 + 0.099 * 0.5, 1e-12);  // half way: cos = 0
+  EXPECT_GT(learning_rate(c, 9), 0.001);
+}
+
+TEST(Train, EarlyStoppingWhenValidationLossStopsImproving) {
+  // Labels drawn at random: the network can only memorise, so the validation loss soon rises.
+  testing::TempDir dir("train_early");
+  testing::write_shape_folder(dir.path / "data", 20, 32, 5);
+  Dataset data = read_image_folder(dir.path / "data");
+  std::mt19937_64 rng(3);
+  for (auto& s : data.samples) s.labels[0] = static_cast<int>(rng() % 3);
+  PolicyConfig cfg;
+  cfg.input_size = 32;
+  cfg.epochs = 30;
+  cfg.batch = 8;
+  cfg.optimizer = Optimizer::kSgd;
+  cfg.lr = 0.05;
+  cfg.schedule = LrSchedule::kConstant;
+  cfg.augment.enabled = false;
+  cfg.early_stop_patience = 2;
+  cfg.val_fraction = 0.3;
+  const TrainResult r = train(data, cfg, dir.path / "model", false);
+  ASSERT_TRUE(r.early_stopped);
+  ASSERT_LT(r.history.size(), 30U);
+  // The rule, checked on the history: the last `patience` epochs did not beat the best before.
+  const std::size_t n = r.history.size();
+  double best = 1e300;
+  for (std::size_t e = 0; e + 2 < n; ++e) best = std::min(best, r.history[e].val_loss);
+  EXPECT_GE(r.history[n - 2].val_loss, best);
+  EXPECT_GE(r.history[n - 1].val_loss, best);
+  EXPECT_TRUE(std::filesystem::exists(dir.path / "model" / "model.onnx"));
 }
 
 }  // namespace

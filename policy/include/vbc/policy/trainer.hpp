@@ -63,6 +63,10 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg,
                   const std::filesystem::path& out_dir, bool resume,
                   const TrainCallback& progress = {});
 
+/// The learning rate of 0-based epoch `epoch`: constant lr; step lr * 0.1^(epoch / lr_step_epochs);
+/// cosine 0.01 lr + 0.99 lr (1 + cos(pi epoch / epochs)) / 2.
+double learning_rate(const PolicyConfig& cfg, int epoch);
+
 /// Writes model.onnx and model.json into `out_dir` (created) from a checkpoint.pt alone.
 /// @throws std::runtime_error for an unreadable checkpoint.
 void export_checkpoint(const std::filesystem::path& checkpoint,
