@@ -100,6 +100,35 @@ TEST(EpisodeDataset, WriterOutputReadsBackWithItsLabelsAndPixels) {
   }
 }
 
+// A dataset written by hand after DESIGN.md (assets/testdata/policy/README.md), not by
+// EpisodeWriter: the reader is checked against the documented format.
+TEST(EpisodeDataset, ReadsTheHandWrittenFixture) {
+  const fs::path root = fs::path(VBC_TESTDATA_DIR) / "policy" / "episodes_min";
+  const Dataset data = read_episode_dataset(root);
+  ASSERT_EQ(data.heads.size(), 2U);
+  EXPECT_EQ(data.heads[0].classes, (std::vector<std::string>{"cube", "ball"}));
+  EXPECT_EQ(data.heads[1].classes, (std::vector<std::string>{"approach", "grasp"}));
+  ASSERT_EQ(data.samples.size(), 6U);  // episode 1 frame 1 has no label at all
+  const std::vector<std::vector<int>> labels = {{0, 0}, {0, 0}, {0, 1}, {0, 1}, {1, 0}, {1, 1}};
+  const std::vector<int> frames = {0, 1, 2, 3, 0, 2};
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(data.samples[i].labels, labels[i]) << i;
+    EXPECT_EQ(data.samples[i].frame, frames[i]) << i;
+    EXPECT_EQ(data.samples[i].group, i < 4 ? 0 : 1) << i;
+  }
+  EXPECT_EQ(data.samples[1].roi, cv::Rect(9, 8, 20, 16));
+  const EpisodeInfo ep = read_episode_info(root / "episodes" / "000001" / "episode.json");
+  EXPECT_EQ(ep.seed, 12U);
+  EXPECT_FALSE(ep.success);
+  std::vector<std::size_t> all = {0, 1, 2, 3, 4, 5};
+  const auto inputs = load_inputs(data, all, 16, 0.1, 2);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const cv::Scalar want = i < 4 ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 0, 0);  // red, blue (BGR)
+    const cv::Scalar got = cv::mean(inputs[i]);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 12.0) << "sample " << i << " channel " << c;
+  }
+}
+
 TEST(EpisodeDataset, UnfinishedEpisodeLeavesNothing) {
   TempDir dir("episodes_unfinished");
   {
