@@ -23,7 +23,10 @@ int main(int argc, char** argv) {
 
   CommandBody body;
   add_board_command(root, body);
+  add_calibrate_command(root, body);
+  add_detect_command(root, body);
   add_policy_commands(root, body);
+  add_sim_command(root, body);
 
   try {
     root.parse(argc, argv);

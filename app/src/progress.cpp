@@ -34,11 +34,13 @@ void ProgressBar::draw(bool force) {
   if (interactive_) {
     if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
   } else {
+    if (force && drawn_done_ == done_) return;  // the final line is already out
     const std::size_t decile = total_ ? done_ * 10 / total_ : 0;
     if (!force && decile == last_decile_) return;
     last_decile_ = decile;
   }
   last_draw_ = now;
+  drawn_done_ = done_;
   constexpr int kWidth = 30;
   std::string bar;
   if (total_ > 0) {

@@ -9,7 +9,10 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <visp3/core/vpException.h>
 #include <visp3/core/vpImageConvert.h>
+#include <visp3/core/vpPixelMeterConversion.h>
+#include <visp3/vision/vpPose.h>
 
 #include "apriltag_family_table.hpp"
 #include "vbc/perception/tag_detector.hpp"
@@ -160,6 +163,28 @@ std::optional<BoardView> detect_board(const BoardSpec& spec, const vpImage<unsig
   view.points = model;
   for (const auto& p : found) view.image_points.emplace_back(p.y, p.x);  // (i = row, j = col)
   return view;
+}
+
+vpHomogeneousMatrix estimate_board_pose(const BoardView& view, const vpCameraParameters& cam) {
+  if (view.size() < 4) throw std::runtime_error("a board pose needs at least 4 points");
+  vpPose pose;
+  for (std::size_t i = 0; i < view.size(); ++i) {
+    vpPoint p = view.points[i];
+    double x = 0, y = 0;
+    vpPixelMeterConversion::convertPoint(cam, view.image_points[i], x, y);
+    p.set_x(x);
+    p.set_y(y);
+    pose.addPoint(p);
+  }
+  vpHomogeneousMatrix c_M_b;
+  try {
+    // Planar targets: Lagrange is the robust linear start; VVS refines on all points.
+    if (!pose.computePose(vpPose::LAGRANGE, c_M_b)) throw std::runtime_error("no linear pose");
+    pose.computePose(vpPose::VIRTUAL_VS, c_M_b);
+  } catch (const vpException& e) {
+    throw std::runtime_error("no board pose fits the detected points: " + e.getStringMessage());
+  }
+  return c_M_b;
 }
 
 BoardImage render_board(const BoardSpec& spec, double dpi) {

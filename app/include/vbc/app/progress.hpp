@@ -33,6 +33,7 @@ class ProgressBar {
   bool interactive_;
   bool finished_ = false;
   std::size_t last_decile_ = 0;
+  std::size_t drawn_done_ = static_cast<std::size_t>(-1);  // done_ at the last line drawn
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
 };

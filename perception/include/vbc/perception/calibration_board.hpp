@@ -10,6 +10,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImagePoint.h>
 #include <visp3/core/vpPoint.h>
@@ -75,6 +77,11 @@ struct BoardView {
 /// @throws std::invalid_argument for a tag board without a detector, or an empty image.
 std::optional<BoardView> detect_board(const BoardSpec& spec, const vpImage<unsigned char>& image,
                                       TagDetector* detector, int min_tags = 1);
+
+/// Pose of the board in the camera from a view (vpPose: linear initialisation, then virtual
+/// visual servoing on all correspondences; distortion from `cam`).
+/// @throws std::runtime_error with fewer than 4 correspondences or when no pose fits.
+vpHomogeneousMatrix estimate_board_pose(const BoardView& view, const vpCameraParameters& cam);
 
 /// A printable rendering of a board.
 struct BoardImage {
