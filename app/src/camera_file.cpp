@@ -1,6 +1,8 @@
 #include "vbc/app/camera_file.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -10,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "vbc/app/atomic_file.hpp"
+#include "vbc/app/silence_stdout.hpp"
 
 namespace vbc::app {
 namespace fs = std::filesystem;
@@ -49,14 +52,30 @@ double fit_kdu(double kud, double r_max) {
   return den > 0 ? num / den : 0.0;
 }
 
+// The name of the first <camera> of a ViSP camera XML: vpXmlParserCamera::parse() only finds
+// a camera by its name.
+std::string first_camera_name(const fs::path& path) {
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const std::regex name(R"(<camera>[\s\S]*?<name>\s*([^<]*?)\s*</name>)");
+  std::smatch m;
+  return std::regex_search(text, m, name) ? m[1].str() : std::string();
+}
+
 CameraFile load_xml(const fs::path& path) {
   CameraFile out;
   vpXmlParserCamera parser;
+  const std::string camera_name = first_camera_name(path);
   // Prefer the model with distortion; fall back to the pinhole one.
   for (const auto model : {vpCameraParameters::perspectiveProjWithDistortion,
                            vpCameraParameters::perspectiveProjWithoutDistortion}) {
     vpCameraParameters cam;
-    if (parser.parse(cam, path.string(), "", model) == vpXmlParserCamera::SEQUENCE_OK) {
+    int status = vpXmlParserCamera::SEQUENCE_ERROR;
+    {
+      SilenceStdout quiet;
+      status = parser.parse(cam, path.string(), camera_name, model);
+    }
+    if (status == vpXmlParserCamera::SEQUENCE_OK) {
       out.cam = cam;
       out.width = parser.getWidth();
       out.height = parser.getHeight();

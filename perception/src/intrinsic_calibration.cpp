@@ -180,11 +180,15 @@ IntrinsicCalibrationResult calibrate_intrinsics(const std::vector<BoardView>& vi
   }
 
   // Parallel views leave the focal length free (and ViSP's VVS wandering for thousands of
-  // iterations): refuse them up front, from each view's pose under the starting intrinsics.
+  // iterations): refuse them up front, from each view's pose under nominal intrinsics (the
+  // closed-form estimate is itself meaningless for such views). A fronto-parallel view's
+  // homography is a similarity, whose pose faces the camera under any focal length.
+  const double f_nominal = std::max(image_width, image_height);
+  const cv::Matx33d k_nominal(f_nominal, 0, image_width / 2.0, 0, f_nominal, image_height / 2.0, 0, 0, 1);
   std::vector<vpHomogeneousMatrix> c_M_b0;
   for (std::size_t i = 0; i < views.size(); ++i) {
     cv::Mat rvec, tvec;
-    cv::solvePnP(obj[i], img[i], k0, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE);
+    cv::solvePnP(obj[i], img[i], k_nominal, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE);
     c_M_b0.emplace_back(vpTranslationVector(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)),
                         vpThetaUVector(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)));
   }
@@ -219,7 +223,8 @@ IntrinsicCalibrationResult calibrate_intrinsics(const std::vector<BoardView>& vi
   try {
     const auto method = radial ? vpCalibration::CALIB_VIRTUAL_VS_DIST : vpCalibration::CALIB_VIRTUAL_VS;
     if (vpCalibration::computeCalibrationMulti(method, table, cam, global_error, false) != 0) {
-      throw std::runtime_error("ViSP calibration failed");
+      throw std::runtime_error("the calibration did not converge; check the board spec against the images "
+                               "and add views with the board tilted 20 to 45 degrees");
     }
   } catch (const vpException& e) {
     throw std::runtime_error(std::string("the calibration did not converge (") + e.getStringMessage() +

@@ -1,0 +1,7 @@
+# End-to-end tests: the vbc binary on real files (VBC_BINARY).
+vbc_add_gtest(e2e detect LIBS opencv_imgcodecs opencv_imgproc opencv_videoio
+              nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(test_e2e_detect vbc)
+vbc_add_gtest(e2e calibrate LIBS vbc::perception visp_robot visp_io yaml-cpp nlohmann_json::nlohmann_json
+              LABELS integration TIMEOUT 300)
+add_dependencies(test_e2e_calibrate vbc)
