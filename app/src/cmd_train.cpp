@@ -45,6 +45,7 @@ int run_train(const TrainOptions& o) {
       if (!bar) bar = std::make_unique<ProgressBar>("decode", p.total);
       bar->advance(p.done - shown);
       shown = p.done;
+      if (p.done == p.total) bar.reset();  // before normalisation and the first batch
       return;
     }
     if (p.stage == Stage::kTraining) {

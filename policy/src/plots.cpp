@@ -84,7 +84,7 @@ cv::Mat plot_confusion(const HeadReport& r) {
   const int k = static_cast<int>(r.classes.size());
   const int cell = std::max(24, std::min(60, 600 / std::max(1, k)));
   const int left = 110, top = 40;
-  cv::Mat img(top + k * cell + 110, left + k * cell + 20, CV_8UC3, cv::Scalar::all(255));
+  cv::Mat img(top + k * cell + 110, std::max(left + k * cell + 20, 380), CV_8UC3, cv::Scalar::all(255));
   cv::putText(img, "head " + r.name + " (rows: true, columns: predicted)", {5, 20},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   for (int t = 0; t < k; ++t) {

@@ -103,7 +103,7 @@ void BM_Tick_OpenCvDnn_CropAndPredict(benchmark::State& state) {
 }
 
 BENCHMARK_CAPTURE(BM_TrainStep_LibTorch, fast_96_batch32, Arch::kFast, 32)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK_CAPTURE(BM_TrainStep_LibTorch, paper_480_batch8, Arch::kPaper, 8)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_TrainStep_LibTorch, paper_480_batch8, Arch::kPaper, 8)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_CAPTURE(BM_Infer_OpenCvDnn, fast_96, Arch::kFast)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Infer_LibTorch, fast_96, Arch::kFast)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Infer_OpenCvDnn, paper_480, Arch::kPaper)->Unit(benchmark::kMillisecond)->MinTime(3.0);
