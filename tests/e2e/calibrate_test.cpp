@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <visp3/core/vpPoseVector.h>
 #include <visp3/core/vpXmlParserCamera.h>
 #include <visp3/io/vpImageIo.h>
 #include <yaml-cpp/yaml.h>
@@ -165,6 +166,50 @@ TEST_F(CalibrateCli, ExtrinsicsAndBundleFromRenderedImages) {
   }
   const auto registry = YAML::LoadFile((dir_ / "bundle.yaml").string());
   EXPECT_EQ(registry["objects"][0]["tags"].size(), 35u);
+}
+
+TEST_F(CalibrateCli, HandEyeFromStationsFile) {
+  // Eye-in-hand: a camera 8 cm in front of the flange, a board fixed in the base frame.
+  const vpHomogeneousMatrix e_M_c(0.0, 0.03, 0.08, 0, 0, M_PI / 2), b_M_t(0.5, 0.05, 0.0, 0, 0, 0.3);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> a(-0.5, 0.5);
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::BeginMap << YAML::Key << "stations" << YAML::Value << YAML::BeginSeq;
+  for (int i = 0; i < 8; ++i) {
+    const vpHomogeneousMatrix b_M_e = vpHomogeneousMatrix(0.4, 0.05 * i - 0.2, 0.4, 0, 0, 0) *
+                                      vpHomogeneousMatrix(0, 0, 0, M_PI, 0, 0) *
+                                      vpHomogeneousMatrix(0, 0, 0, a(rng), a(rng), a(rng));
+    const vpHomogeneousMatrix c_M_t = (b_M_e * e_M_c).inverse() * b_M_t;
+    out << YAML::BeginMap;
+    for (const auto& [key, m] : {std::pair<const char*, vpHomogeneousMatrix>{"b_M_e", b_M_e}, {"c_M_t", c_M_t}}) {
+      const vpPoseVector p(m);
+      out << YAML::Key << key << YAML::Value << YAML::BeginMap << YAML::Key << "t" << YAML::Value << YAML::Flow
+          << std::vector<double>{p[0], p[1], p[2]} << YAML::Key << "tu" << YAML::Value << YAML::Flow
+          << std::vector<double>{p[3], p[4], p[5]} << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream(dir_ / "stations.yaml") << out.c_str();
+  const auto r = run_command(vbc() + " calibrate hand-eye --stations " + (dir_ / "stations.yaml").string() +
+                             " -o " + (dir_ / "he.yaml").string() + " --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // --json - puts the report alone on stdout (ViSP's own printing is kept off it).
+  const auto report = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  const auto t = report["e_M_c"]["t"];
+  EXPECT_NEAR(t[0].get<double>(), 0.0, 1e-4);
+  EXPECT_NEAR(t[1].get<double>(), 0.03, 1e-4);
+  EXPECT_NEAR(t[2].get<double>(), 0.08, 1e-4);
+  EXPECT_EQ(report["stations"].size(), 8u);
+  EXPECT_TRUE(fs::exists(dir_ / "he.yaml"));
+
+  std::ofstream(dir_ / "bad.yaml") << "stations:\n  - b_M_e: {t: [1, 2], tu: [0, 0, 0]}\n";
+  const auto bad = run_command(vbc() + " calibrate hand-eye --stations " + (dir_ / "bad.yaml").string() +
+                               " -o " + (dir_ / "he2.yaml").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output, HasSubstr("station 0 b_M_e: 't' needs 3 numbers"));
+  EXPECT_FALSE(fs::exists(dir_ / "he2.yaml"));
 }
 
 }  // namespace
