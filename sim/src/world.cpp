@@ -449,7 +449,7 @@ World::Impl::Impl(SimConfig cfg)
     matter.getMobilizedBody(objects[i].body).setQToFitTransform(s, to_simtk(config.objects[i].w_M_o));
   }
   system.realize(s, Stage::Position);
-  system.project(s, 1e-10);
+  system.project(s, 1e-7);
   reset_setpoint_to_state(s);
   integ = std::make_unique<RungeKuttaMersonIntegrator>(system);
   integ->setAccuracy(config.integrator_accuracy);
@@ -731,7 +731,7 @@ void World::Impl::enable_grasp(int i) {
   }
   objects[i].weld.enable(s);
   system.realize(s, Stage::Position);
-  system.project(s, 1e-10);
+  system.project(s, 1e-7);
   integ->initialize(s);
   grasped = i;
   ctrl->payload = objects[i].body;
@@ -800,7 +800,7 @@ void World::set_arm_configuration(const vpColVector& q) {
     mb.setOneU(s, 0, 0);
   }
   w.system.realize(s, Stage::Position);
-  w.system.project(s, 1e-10);
+  w.system.project(s, 1e-7);
   const double opening = w.gripper_cmd;
   w.reset_setpoint_to_state(s);
   w.integ->initialize(s);

@@ -107,10 +107,11 @@ TEST(World, RestingObjectsSleepAndWakeWhenTheGripperComes) {
     EXPECT_TRUE(world.object_asleep(i)) << world.config().objects[i].name << " v " << world.object_speed(i) << " w " << world.object_angular_speed(i);
   }
   const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
-  ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3], w_M_box[2][3] + 0.1, 0.3),
+  // Within sleep_wake_distance (5 cm) of the box centre: the box wakes, the pen 14 cm away not.
+  ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3], w_M_box[2][3] + 0.04, 0.3),
                        0.08, 5.0));
   EXPECT_FALSE(world.object_asleep(0));
-  EXPECT_TRUE(world.object_asleep(3));  // the pen, 0.14 m away
+  EXPECT_TRUE(world.object_asleep(3));
 }
 
 TEST(World, GraspedObjectLiftsFollowsAndSettlesInTheBin) {

@@ -113,11 +113,13 @@ struct SimConfig {
   double min_object_clearance = 0.01;   ///< min gap between object footprints [m]
   /// Resting objects far from the gripper are locked in place ("asleep", as game engines
   /// deactivate bodies): their stiff contact then no longer limits the integrator's step.
-  /// An object wakes when the TCP comes within sleep_wake_distance of it.
+  /// Exact here: nothing but the grasp weld acts on a resting object (fingers and objects do
+  /// not collide), and it wakes the object; an object also wakes when the TCP comes within
+  /// sleep_wake_distance of its centre.
   bool sleep_resting_objects = true;
   /// World::step() checks grasp, release and sleep at least this often [s].
-  double event_period = 0.01;
-  double sleep_wake_distance = 0.15;  ///< [m], TCP to object centre
+  double event_period = 0.034;
+  double sleep_wake_distance = 0.05;  ///< [m], TCP to object centre
   double sleep_speed = 2e-3;          ///< below this speed [m/s] (and 10x it in rad/s) ...
   double sleep_delay = 0.1;           ///< ... for this long [s], an object falls asleep
 

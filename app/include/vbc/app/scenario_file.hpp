@@ -1,0 +1,74 @@
+#pragma once
+/// @file
+/// Scenario files (YAML, DESIGN.md "File formats"): the cell (arm URDF, table, objects, bins),
+/// cameras, randomisation, time limit and success tolerances, parsed with yaml-cpp into sim's
+/// config structs. Unknown keys are errors naming the file, the field and its value.
+/// assets/scenarios/sort3.yaml documents every field.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vbc/sim/renderer.hpp"
+#include "vbc/sim/sim_config.hpp"
+
+namespace vbc::app {
+
+/// A camera of the scenario: fixed in the world, or on the wrist (pose from the arm's e_M_c).
+struct ScenarioCamera {
+  std::string name = "scene";
+  bool on_wrist = false;
+  sim::CameraView view;  ///< intrinsics, size; w_M_c for a fixed camera
+};
+
+/// Where an object may be placed when positions are randomised.
+struct PlacementRegion {
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0;  ///< [m], world
+  double yaw_min = 0, yaw_max = 0;                    ///< [rad]
+};
+
+/// What changes from one episode seed to the next.
+struct Randomisation {
+  bool positions = true;       ///< objects drawn in their regions (no overlap)
+  double color_jitter = 0.0;   ///< +- per channel on object colours, in [0, 0.5]
+  bool lighting = false;       ///< light direction and levels drawn per episode
+  bool tag_ids = false;        ///< object tag ids drawn from tag_id_range (distinct)
+  int tag_id_min = 0, tag_id_max = 0;
+  bool table_texture = false;  ///< a seeded noise texture on the table
+  double image_noise = 0.0;    ///< Gaussian pixel noise std. dev. [grey levels]
+};
+
+/// When an episode counts as a success.
+struct SuccessCriteria {
+  double margin = 0.0;             ///< object centre this far inside the bin walls [m]
+  double max_speed = 0.02;         ///< object at rest: speed below this [m/s]
+  double arm_clearance = 0.05;     ///< TCP this far above the top of every bin wall [m]
+  double settle_time = 0.5;        ///< zero command after the policy ends, before judging [s]
+};
+
+/// A parsed scenario.
+struct Scenario {
+  std::string path;  ///< the file, for messages
+  std::string name;
+  sim::SimConfig sim;                  ///< the nominal cell (object poses before randomisation)
+  std::vector<PlacementRegion> regions;  ///< per object; used when randomisation.positions
+  std::vector<ScenarioCamera> cameras;   ///< at least one; the first fixed one is "the scene"
+  sim::RenderConfig render;
+  Randomisation randomisation;
+  double time_limit = 60.0;     ///< simulated seconds per episode
+  double control_rate = 30.0;   ///< policy ticks per second (= camera rate) [Hz]
+  SuccessCriteria success;
+};
+
+/// Reads and validates a scenario. Relative paths (the URDF) resolve against the file's folder.
+/// @throws std::invalid_argument "scenario 'FILE': FIELD = VALUE. ..." for a missing file,
+/// malformed YAML, an unknown or ill-typed field, or an invalid cell (SimConfig::validate).
+Scenario load_scenario(const std::string& path);
+
+/// The cell and renderer settings of the episode with `seed`: positions, colours, tag ids,
+/// lighting, texture and noise drawn as the scenario's randomisation says (same seed, same
+/// episode). @throws std::runtime_error if no non-overlapping placement is found.
+sim::SimConfig sample_episode(const Scenario& scenario, std::uint64_t seed,
+                              sim::RenderConfig* render = nullptr);
+
+}  // namespace vbc::app

@@ -1,0 +1,293 @@
+#include "vbc/app/episode_runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include <opencv2/videoio.hpp>
+#include <visp3/core/vpMeterPixelConversion.h>
+#include <visp3/core/vpVelocityTwistMatrix.h>
+
+#include "vbc/app/atomic_file.hpp"
+#include "vbc/app/scripted_policy.hpp"
+#include "vbc/control/phase.hpp"
+#include "vbc/policy/episode_writer.hpp"
+#include "vbc/sim/renderer.hpp"
+#include "vbc/sim/world.hpp"
+
+namespace vbc::app {
+
+namespace fs = std::filesystem;
+
+Policy::~Policy() = default;
+
+std::unique_ptr<Policy> make_policy(const std::string& name) {
+  // New policies (the control issue's "expert", a learned MODEL_DIR) add a branch here.
+  if (name == "scripted") return std::make_unique<ScriptedPolicy>();
+  throw std::invalid_argument("--policy = " + name +
+                              ". Violated constraint: a known policy (scripted)");
+}
+
+namespace {
+
+int first_fixed_camera(const Scenario& s) {
+  for (std::size_t i = 0; i < s.cameras.size(); ++i) {
+    if (!s.cameras[i].on_wrist) return int(i);
+  }
+  return -1;
+}
+
+policy::CameraSpec camera_spec(const ScenarioCamera& c) {
+  policy::CameraSpec s;
+  s.name = c.name;
+  s.width_px = int(c.view.width);
+  s.height_px = int(c.view.height);
+  s.px = c.view.cam.get_px();
+  s.py = c.view.cam.get_py();
+  s.u0 = c.view.cam.get_u0();
+  s.v0 = c.view.cam.get_v0();
+  return s;
+}
+
+// Image region of an object's bounding box in a camera, clipped to the image.
+cv::Rect project_box(const sim::ObjectConfig& o, const vpHomogeneousMatrix& w_M_o,
+                     const sim::CameraView& view) {
+  const double r = sim::footprint_radius(o), h = sim::half_height(o);
+  const vpHomogeneousMatrix c_M_o = view.w_M_c.inverse() * w_M_o;
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  for (int k = 0; k < 8; ++k) {
+    const vpColVector p = c_M_o * vpColVector({(k & 1 ? r : -r), (k & 2 ? r : -r),
+                                               (k & 4 ? h : -h), 1.0});
+    if (p[2] <= 1e-3) return {};
+    double u = 0, v = 0;
+    vpMeterPixelConversion::convertPoint(view.cam, p[0] / p[2], p[1] / p[2], u, v);
+    u0 = std::min(u0, u);
+    v0 = std::min(v0, v);
+    u1 = std::max(u1, u);
+    v1 = std::max(v1, v);
+  }
+  const cv::Rect box(cv::Point(int(std::floor(u0)), int(std::floor(v0))),
+                     cv::Point(int(std::ceil(u1)), int(std::ceil(v1))));
+  return box & cv::Rect(0, 0, int(view.width), int(view.height));
+}
+
+}  // namespace
+
+struct EpisodeRunner::Impl {
+  Scenario scenario;
+  RunOptions options;
+  std::unique_ptr<sim::Renderer> renderer;
+  cv::VideoWriter video;
+  fs::path video_temp;
+  bool video_frames = false;
+  int scene_camera = -1;
+
+  sim::Renderer& ensure_renderer() {
+    if (!renderer) renderer = std::make_unique<sim::Renderer>(scenario.render);
+    return *renderer;
+  }
+};
+
+EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->scenario = std::move(scenario);
+  impl_->options = std::move(options);
+  impl_->scene_camera = first_fixed_camera(impl_->scenario);
+  if ((!impl_->options.video.empty() || !impl_->options.record_dir.empty()) &&
+      impl_->scene_camera < 0) {
+    throw std::invalid_argument("scenario '" + impl_->scenario.path +
+                                "': recording needs a fixed (scene) camera");
+  }
+  if (!impl_->options.video.empty()) {
+    const fs::path& v = impl_->options.video;
+    if (v.has_parent_path() && !fs::is_directory(v.parent_path())) {
+      throw std::invalid_argument("--video " + v.string() + ": folder '" +
+                                  v.parent_path().string() + "' does not exist");
+    }
+    const sim::CameraView& view = impl_->scenario.cameras[impl_->scene_camera].view;
+    impl_->video_temp = temporary_sibling(v);
+    impl_->video.open(impl_->video_temp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                      impl_->scenario.control_rate, cv::Size(int(view.width), int(view.height)));
+    if (!impl_->video.isOpened()) {
+      throw std::runtime_error("--video " + v.string() + ": OpenCV cannot open an mp4 writer");
+    }
+  }
+}
+
+EpisodeRunner::~EpisodeRunner() {
+  try {
+    finish();
+  } catch (...) {
+    // Destructors do not throw; finish() reports errors when called explicitly.
+  }
+}
+
+void EpisodeRunner::finish() {
+  Impl& m = *impl_;
+  if (!m.video.isOpened()) return;
+  m.video.release();
+  if (m.video_frames) {
+    commit_file(m.video_temp, m.options.video);
+  } else {
+    std::error_code ec;
+    fs::remove(m.video_temp, ec);
+  }
+}
+
+EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
+  Impl& m = *impl_;
+  const Scenario& sc = m.scenario;
+  const auto wall0 = std::chrono::steady_clock::now();
+  sim::RenderConfig render_config;
+  const sim::SimConfig cfg = sample_episode(sc, seed, &render_config);
+  sim::World world(cfg);
+  policy.reset(sc, seed);
+
+  const bool record = !m.options.record_dir.empty();
+  const bool want_video = m.video.isOpened();
+  const bool render = policy.uses_images() || record || want_video;
+  if (render) m.ensure_renderer().set_config(render_config);
+
+  GroundTruth truth;
+  truth.w_M_b = world.w_M_b();
+  truth.e_M_tcp = world.w_M_e().inverse() * world.w_M_tcp();
+  for (const sim::ObjectConfig& o : cfg.objects) truth.objects.push_back({o.name, o.class_name, o, o.w_M_o});
+  for (const sim::BinConfig& b : cfg.bins) truth.bins.push_back({b.name, b});
+
+  std::unique_ptr<policy::EpisodeWriter> writer;
+  if (record) {
+    policy::DatasetInfo info;
+    std::set<std::string> classes;
+    for (const sim::ObjectConfig& o : sc.sim.objects) classes.insert(o.class_name);
+    info.object_classes.assign(classes.begin(), classes.end());
+    for (const auto& p : control::kPhaseNames) info.action_classes.emplace_back(p);
+    info.fps = sc.control_rate;
+    info.cameras.push_back(camera_spec(sc.cameras[m.scene_camera]));
+    info.source = "vbc sim --policy " + policy.name();
+    policy::EpisodeInfo ep;
+    ep.seed = seed;
+    ep.scenario = sc.name;
+    for (const sim::ObjectConfig& o : cfg.objects) ep.objects.push_back({o.name, o.class_name});
+    ep.camera = info.cameras.front();
+    writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep);
+  }
+
+  const double dt = 1.0 / sc.control_rate;
+  const double t0 = world.time();
+  Observation obs;
+  obs.arm = &world.arm();
+  obs.cameras = &sc.cameras;
+  EpisodeResult result;
+  result.seed = seed;
+  bool done = false;
+  while (world.time() - t0 < sc.time_limit - 1e-9) {
+    obs.t = world.time() - t0;
+    obs.w_M_c.clear();
+    for (const ScenarioCamera& c : sc.cameras) {
+      obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
+    }
+    obs.images.clear();
+    if (render) {
+      const std::vector<sim::Visual> visuals = world.visuals();
+      for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
+        if (!policy.uses_images() && int(i) != m.scene_camera) continue;
+        sim::CameraView view = sc.cameras[i].view;
+        view.w_M_c = obs.w_M_c[i];
+        obs.images.resize(sc.cameras.size());
+        obs.images[i] = m.renderer->render(visuals, view);
+      }
+    }
+    if (policy.uses_ground_truth()) {
+      for (std::size_t i = 0; i < truth.objects.size(); ++i) truth.objects[i].w_M_o = world.w_M_o(i);
+      truth.grasped = world.grasped_object();
+      obs.truth = &truth;
+    } else {
+      obs.truth = nullptr;
+    }
+    const Action action = policy.act(obs);
+    if (render && m.scene_camera >= 0) {
+      const cv::Mat& frame = obs.images[m.scene_camera];
+      if (want_video) {
+        m.video.write(frame);
+        m.video_frames = true;
+      }
+      if (writer) {
+        policy::FrameLabels labels;
+        labels.t = obs.t;
+        labels.action = action.phase;
+        labels.target_object = action.target_object;
+        for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
+          if (cfg.objects[i].name != action.target_object) continue;
+          labels.target_class = cfg.objects[i].class_name;
+          labels.roi_px = project_box(cfg.objects[i], world.w_M_o(i), sc.cameras[m.scene_camera].view);
+        }
+        const vpColVector q = world.arm().q(), dq = world.arm().qdot();
+        labels.q.assign(q.data, q.data + q.size());
+        labels.dq.assign(dq.data, dq.data + dq.size());
+        if (action.qdot.size() == world.arm().dof()) {
+          const vpColVector v_c = vpVelocityTwistMatrix(world.arm().e_M_c().inverse()) *
+                                  world.arm().e_J_e() * action.qdot;
+          for (unsigned k = 0; k < 6; ++k) labels.v_c[k] = v_c[k];
+        }
+        labels.gripper = 1.0 - std::clamp(action.gripper / world.arm().gripper_max_opening(), 0.0, 1.0);
+        writer->add_frame(frame, labels);
+      }
+    }
+    if (action.done) {
+      done = true;
+      break;
+    }
+    if (world.arm().command(action.qdot, action.gripper) == sim::CommandStatus::kRejected) {
+      world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0), action.gripper);
+    }
+    world.step(dt);
+  }
+  result.timed_out = !done;
+  result.duration_s = world.time() - t0;
+  // Settle with the arm held still, then judge.
+  world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0),
+                      world.arm().gripper_opening() + 0.01);
+  world.step(sc.success.settle_time);
+  result.sim_time_s = world.time();
+  result.integrator_steps = world.integrator_steps();
+
+  double wall_top = 0;
+  for (const sim::BinConfig& b : cfg.bins) wall_top = std::max(wall_top, b.wall_height);
+  result.arm_clear = world.grasped_object() < 0 &&
+                     world.w_M_tcp()[2][3] > wall_top + sc.success.arm_clearance;
+  bool all = true;
+  for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
+    const sim::ObjectConfig& o = cfg.objects[i];
+    const vpHomogeneousMatrix w_M_o = world.w_M_o(i);
+    Placement p;
+    p.object = o.name;
+    p.class_name = o.class_name;
+    const bool resting = world.object_speed(i) < sc.success.max_speed &&
+                         w_M_o[2][3] < sim::half_height(o) + 0.01 &&
+                         world.grasped_object() != int(i);
+    double best = -1;
+    for (const sim::BinConfig& b : cfg.bins) {
+      const vpColVector p_k = b.w_M_k.inverse() * vpColVector({w_M_o[0][3], w_M_o[1][3], 0.0, 1.0});
+      const bool inside = std::abs(p_k[0]) <= b.inner_size[0] / 2 - sc.success.margin &&
+                          std::abs(p_k[1]) <= b.inner_size[1] / 2 - sc.success.margin;
+      const bool accepts = std::find(b.classes.begin(), b.classes.end(), o.class_name) != b.classes.end();
+      if (inside && resting) {
+        p.bin = b.name;
+        p.correct = accepts;
+      }
+      if (accepts && best < 0) best = std::hypot(p_k[0], p_k[1]);
+    }
+    p.error_m = best;
+    all = all && p.correct;
+    result.placed.push_back(p);
+  }
+  result.success = all && result.arm_clear;
+  if (writer) writer->finish(result.success);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
+}
+
+}  // namespace vbc::app
