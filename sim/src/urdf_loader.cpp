@@ -1,5 +1,6 @@
 #include "urdf_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>

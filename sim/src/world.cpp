@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -163,7 +164,7 @@ class VisualCollector : public DecorativeGeometryImplementation {
     }
     v.w_M_v = to_visp(G_X_B_ * g.getTransform() * D_X_V);
     v.a = a * s[0];
-    v.b = b * (kind == Visual::Kind::kCylinder ? s[1] : s[1]);
+    v.b = b * s[1];
     v.c = c * s[2];
     const Vec3 col = g.getColor();
     if (col[0] >= 0) v.color = {col[0], col[1], col[2]};
@@ -184,8 +185,7 @@ class VisualCollector : public DecorativeGeometryImplementation {
                               unsigned(mesh.getFaceVertex(f, k + 1))});
       }
     }
-    Vec3 s = g.getScaleFactors();
-    add(g, Visual::Kind::kMesh, Transform(), s[0] > 0 ? 1 : 1, 1, 1);
+    add(g, Visual::Kind::kMesh, Transform(), 1, 1, 1);  // add() applies the scale factors
     out_.back().mesh = std::move(tm);
     out_.back().mesh_key = key;
   }

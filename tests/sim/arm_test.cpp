@@ -42,7 +42,9 @@ vpHomogeneousMatrix urdf_fk(const urdf::ModelInterface& model, const std::string
   for (const auto& j : chain) {
     M = M * origin(j->parent_to_joint_origin_transform);
     if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
-      const double a = q[i++];
+      const double n = std::sqrt(j->axis.x * j->axis.x + j->axis.y * j->axis.y +
+                                 j->axis.z * j->axis.z);  // URDF axes need not be unit
+      const double a = q[i++] / n;
       M = M * vpHomogeneousMatrix(vpTranslationVector(0, 0, 0),
                                   vpThetaUVector(j->axis.x * a, j->axis.y * a, j->axis.z * a));
     }
@@ -175,6 +177,42 @@ TEST_F(ArmTest, GripperFollowsItsOpeningCommand) {
   world.arm().command(vpColVector(6, 0.0), 0.03);
   world.step(1.0);
   EXPECT_NEAR(world.arm().gripper_opening(), 0.03, 1e-3);
+}
+
+TEST(UrdfLoader, HandlesContinuousPrismaticFixedAndMeshVisuals) {
+  const std::string urdf = std::string(VBC_TESTDATA_DIR) + "/sim/mesh_arm.urdf";
+  SimConfig c;
+  c.arm.urdf_path = urdf;
+  c.arm.kp = {20, 20};
+  c.arm.kd = {1, 1};
+  c.arm.q_initial = {0.4, -0.7};
+  World world(c);
+  ASSERT_EQ(world.arm().dof(), 2u);
+  EXPECT_TRUE(std::isinf(world.arm().limits().q_max[0]));  // continuous
+  EXPECT_DOUBLE_EQ(world.arm().limits().q_max[1], 2.0);
+  EXPECT_NEAR(world.arm().gripper_max_opening(), 0.06, 1e-12);
+  // FK through rpy origins and a skew axis, against the chain written above.
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf);
+  vpColVector q(2);
+  q[0] = 0.4;
+  q[1] = -0.7;
+  const vpHomogeneousMatrix ref = urdf_fk(*model, "flange", q);
+  const vpHomogeneousMatrix b_M_e = world.arm().b_M_e();
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(b_M_e[r][k], ref[r][k], 1e-9);
+  }
+  // The tetrahedron: 4 faces, scaled by 0.1, red.
+  int meshes = 0;
+  for (const Visual& v : world.visuals()) {
+    if (v.kind != Visual::Kind::kMesh) continue;
+    ++meshes;
+    ASSERT_TRUE(v.mesh);
+    EXPECT_EQ(v.mesh->triangles.size(), 12u);
+    EXPECT_DOUBLE_EQ(v.a, 0.1);
+    EXPECT_DOUBLE_EQ(v.color[0], 1.0);
+    EXPECT_DOUBLE_EQ(v.color[1], 0.0);
+  }
+  EXPECT_EQ(meshes, 1);
 }
 
 }  // namespace
