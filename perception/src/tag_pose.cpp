@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,8 @@ constexpr double kSameTranslationM = 5e-3;
 // With a previous pose, a solution at most this much worse than the best may be chosen.
 constexpr double kPreviousRmsRatio = 2.0;
 constexpr double kPreviousRmsSlackPx = 0.5;
+// An initial estimate fitting worse than this (px) is not trusted alone.
+constexpr double kMaxInitRmsPx = 5.0;
 
 struct Candidate {
   vpHomogeneousMatrix c_M_t;
@@ -146,52 +149,89 @@ TagPose estimate_tag_pose(const std::array<vpImagePoint, 4>& corners,
     normalized.emplace_back(x, y);
   }
 
-  // Initial estimates: vpPose's linear methods, and both IPPE solutions (which bracket the
-  // planar ambiguity even when the linear methods land in the same basin).
-  std::vector<vpHomogeneousMatrix> inits;
-  for (const auto method : {vpPose::LAGRANGE, vpPose::DEMENTHON}) {
-    try {
-      vpHomogeneousMatrix M;
-      pose.computePose(method, M);
-      inits.push_back(M);
-    } catch (const vpException&) {
-      // Degenerate for this method; the others may still succeed.
-    }
-  }
+  // Both solutions of the planar ambiguity in closed form (OpenCV's IPPE for squares, on the
+  // undistorted corners), each a starting point for vpPose's virtual visual servoing. IPPE is
+  // near-optimal already, so the worse solution is refined only when it could be chosen.
+  // (vpPose's Lagrange and Dementhon estimates cost 2 to 3x more and give no second solution;
+  // Lagrange remains the fallback.)
+  struct Init {
+    vpHomogeneousMatrix M;
+    double rms_px;
+  };
+  std::vector<Init> inits;
   try {
+    // IPPE_SQUARE wants (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2): corners 3, 2, 1, 0.
+    std::vector<cv::Point3d> square;
+    std::vector<cv::Point2d> image;
+    for (const std::size_t k : {3u, 2u, 1u, 0u}) {
+      square.push_back(object[k]);
+      image.push_back(normalized[k]);
+    }
     std::vector<cv::Mat> rvecs, tvecs;
-    cv::solvePnPGeneric(object, normalized, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvecs, tvecs,
-                        false, cv::SOLVEPNP_IPPE);
+    cv::solvePnPGeneric(square, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvecs, tvecs, false,
+                        cv::SOLVEPNP_IPPE_SQUARE);
     for (std::size_t k = 0; k < rvecs.size(); ++k) {
       const vpTranslationVector t(tvecs[k].at<double>(0), tvecs[k].at<double>(1),
                                   tvecs[k].at<double>(2));
       const vpThetaUVector tu(rvecs[k].at<double>(0), rvecs[k].at<double>(1),
                               rvecs[k].at<double>(2));
-      inits.emplace_back(t, tu);
+      const vpHomogeneousMatrix M(t, tu);
+      if (finite_pose(M) && M[2][3] > 0.0) {
+        inits.push_back({M, reprojection_rms_px(points, pixels, M, cam)});
+      }
     }
   } catch (const cv::Exception&) {
-    // Degenerate for IPPE; keep the linear estimates.
+    // Degenerate for IPPE; fall back on vpPose's linear estimate below.
   }
+  // IPPE's rotation comes back through Rodrigues, which fails at exactly pi (an exactly
+  // fronto-parallel tag in ViSP's frame): a bad fit there calls in vpPose's linear estimate.
+  const bool ippe_failed = inits.empty() || std::min_element(inits.begin(), inits.end(), [](const Init& a, const Init& b) {
+                                              return a.rms_px < b.rms_px;
+                                            })->rms_px > kMaxInitRmsPx;
+  if (ippe_failed) {
+    try {
+      vpHomogeneousMatrix M;
+      pose.computePose(vpPose::LAGRANGE, M);
+      if (finite_pose(M) && M[2][3] > 0.0) {
+        inits.push_back({M, reprojection_rms_px(points, pixels, M, cam)});
+      }
+    } catch (const vpException&) {
+    }
+  }
+  std::sort(inits.begin(), inits.end(),
+            [](const Init& a, const Init& b) { return a.rms_px < b.rms_px; });
 
-  std::vector<Candidate> minima;
-  for (auto M : inits) {
-    if (!finite_pose(M) || M[2][3] <= 0.0) continue;
+  const auto refine = [&](vpHomogeneousMatrix M) -> std::optional<Candidate> {
     try {
       pose.computePose(vpPose::VIRTUAL_VS, M);
     } catch (const vpException&) {
-      continue;
+      return std::nullopt;
     }
-    if (!finite_pose(M) || M[2][3] <= 0.0) continue;
-    const double rms = reprojection_rms_px(points, pixels, M, cam);
+    if (!finite_pose(M) || M[2][3] <= 0.0) return std::nullopt;
+    return Candidate{M, reprojection_rms_px(points, pixels, M, cam)};
+  };
+  const auto refine_or_keep = [&](const Init& init) {
+    const auto c = refine(init.M);
+    // VVS can wander off a poor start; never return worse than the start.
+    return c && c->rms_px <= init.rms_px ? *c : Candidate{init.M, init.rms_px};
+  };
+  std::vector<Candidate> minima;
+  for (std::size_t k = 0; k < inits.size(); ++k) {
+    const bool contender =
+        minima.empty() || previous_c_M_t != nullptr ||
+        inits[k].rms_px <= kPreviousRmsRatio * minima[0].rms_px + kPreviousRmsSlackPx;
+    // A non-contender is kept as IPPE gave it.
+    const std::optional<Candidate> c =
+        contender ? refine_or_keep(inits[k]) : Candidate{inits[k].M, inits[k].rms_px};
     bool merged = false;
     for (auto& m : minima) {
-      if (same_minimum(m.c_M_t, M)) {
-        if (rms < m.rms_px) m = {M, rms};
+      if (same_minimum(m.c_M_t, c->c_M_t)) {
+        if (c->rms_px < m.rms_px) m = *c;
         merged = true;
         break;
       }
     }
-    if (!merged) minima.push_back({M, rms});
+    if (!merged) minima.push_back(*c);
   }
   if (minima.empty()) {
     throw std::runtime_error("estimate_tag_pose: no pose for corners (" +

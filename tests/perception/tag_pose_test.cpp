@@ -68,6 +68,18 @@ TEST(EstimateTagPose, RecoversExactPosesFromExactCorners) {
   }
 }
 
+TEST(EstimateTagPose, AnExactlyFrontoParallelTag) {
+  // Rotation exactly pi about x: OpenCV's Rodrigues returns a zero vector there, so IPPE's
+  // solutions are wrong and vpPose's Lagrange estimate must take over.
+  const vpCameraParameters cam(600, 600, 320, 240);
+  for (const auto& truth : {vpHomogeneousMatrix(0, 0, 0.5, M_PI, 0, 0),
+                            vpHomogeneousMatrix(0.05, -0.02, 0.7, M_PI, 0, 0)}) {
+    const auto pose = estimate_tag_pose(project_corners(truth, 0.05, cam), cam, 0.05);
+    EXPECT_LT(translation_error(pose.c_M_t, truth), 1e-6);
+    EXPECT_LT(rotation_distance_rad(pose.c_M_t, truth), 1e-5);
+  }
+}
+
 TEST(EstimateTagPose, AppliesTheCameraDistortion) {
   // ViSP's one-coefficient model: kud maps undistorted to distorted pixels, kdu back. Pick kdu
   // as the least-squares inverse of kud over the image, as a calibration would.

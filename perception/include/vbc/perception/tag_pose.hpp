@@ -21,7 +21,8 @@ struct TagPose {
   vpHomogeneousMatrix c_M_t;
   /// RMS distance between the measured corners and the corners projected through c_M_t, px.
   double reprojection_rms_px = std::numeric_limits<double>::infinity();
-  /// The other local minimum of the planar ambiguity (the "flipped" pose), when one exists.
+  /// The other solution of the planar ambiguity (the "flipped" pose), when one exists; left as
+  /// IPPE gives it (unrefined) when its fit is clearly worse.
   bool has_alternative = false;
   vpHomogeneousMatrix alternative_c_M_t;
   /// Its reprojection RMS, px (infinity when there is no alternative).
@@ -36,11 +37,12 @@ std::array<vpPoint, 4> tag_corner_points(double tag_size_m);
 
 /// Pose of a tag from its corners (ViSP pixel convention, TagDetection order).
 ///
-/// Candidates from vpPose's linear methods (Lagrange, Dementhon) and from both solutions of
-/// the planar ambiguity (OpenCV's IPPE) are each refined by vpPose::VIRTUAL_VS on corners
-/// undistorted with `cam` (kdu); the distinct minima are kept. The best is the one with the
-/// lowest reprojection error; when `previous_c_M_t` is given, the minimum closest in rotation
-/// to it is chosen instead if its reprojection RMS is at most 2x + 0.5 px the best one.
+/// Both solutions of the planar ambiguity come in closed form from OpenCV's IPPE (on corners
+/// undistorted with `cam`'s kdu); the better one, and the other when it is a contender (when
+/// `previous_c_M_t` is given, or its reprojection RMS is at most 2x + 0.5 px the better one's),
+/// are refined by ViSP's vpPose::VIRTUAL_VS (vpPose::LAGRANGE is the fallback initialisation).
+/// The best is the one with the lowest reprojection error; with `previous_c_M_t`, the solution
+/// closest in rotation to it is chosen instead if its RMS is within that same margin.
 ///
 /// @param[in] corners         the four corners, px
 /// @param[in] cam             intrinsics, with or without distortion
