@@ -33,7 +33,16 @@ function(vbc_add_gtest component unit)
   endif()
   gtest_discover_tests(${target}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${component};${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  # gtest_discover_tests flattens a LABELS list into separate properties, so the labels are set
+  # by a script that CTest runs after the discovered tests are defined.
+  set(labels ${component} ${ARG_LABELS})
+  set(label_script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${label_script}
+    "foreach(test_name IN LISTS ${target}_TESTS)\n"
+    "  set_tests_properties(\"\${test_name}\" PROPERTIES LABELS \"${labels}\")\n"
+    "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_script})
 endfunction()
 
 add_subdirectory(edges)
