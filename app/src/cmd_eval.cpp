@@ -37,6 +37,7 @@ int run_eval(const EvalOptions& o) {
   std::unique_ptr<ProgressBar> bar = std::make_unique<ProgressBar>("decode", data.samples.size());
   std::size_t shown = 0;
   const auto reports = policy::evaluate(model, data, threads, 64, [&](std::size_t done, std::size_t) {
+    if (done <= shown) return;
     bar->advance(done - shown);
     shown = done;
   });

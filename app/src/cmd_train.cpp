@@ -42,6 +42,7 @@ int run_train(const TrainOptions& o) {
   auto progress = [&](const policy::TrainProgress& p) {
     using Stage = policy::TrainProgress::Stage;
     if (p.stage == Stage::kDecoding) {
+      if (p.done <= shown) return;
       if (!bar) bar = std::make_unique<ProgressBar>("decode", p.total);
       bar->advance(p.done - shown);
       shown = p.done;
@@ -57,7 +58,7 @@ int run_train(const TrainOptions& o) {
       }
       char status[96];
       std::snprintf(status, sizeof status, "loss %.4f acc %.3f", p.loss, p.accuracy);
-      bar->advance(p.done - shown, status);
+      if (p.done > shown) bar->advance(p.done - shown, status);
       shown = p.done;
       return;
     }

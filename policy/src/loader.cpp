@@ -46,7 +46,8 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
 
   std::vector<cv::Mat> out(indices.size());
   std::vector<Shape> shapes(indices.size());
-  std::atomic<std::size_t> next_unit{0}, done{0};
+  std::atomic<std::size_t> next_unit{0};
+  std::size_t done = 0;
   std::mutex error_mutex, progress_mutex;
   std::exception_ptr error;
 
@@ -90,11 +91,10 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
           shapes[p] = {img.rows, img.cols, img.channels()};
           out[p] = crop_to_input(img, s.roi, margin, size);
         }
-        const std::size_t n = (done += pos.size());
-        if (progress) {
-          std::lock_guard<std::mutex> lock(progress_mutex);
-          progress(n, indices.size());
-        }
+        // Counted under the lock, so the callback sees a non-decreasing count.
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        done += pos.size();
+        if (progress) progress(done, indices.size());
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();

@@ -218,6 +218,21 @@ TEST(ImageFolder, ReadsClassesSortedAndLabelsFromFolders) {
   EXPECT_EQ(inputs[1].size(), cv::Size(16, 16));
 }
 
+TEST(Loader, ProgressCountsRiseToTheTotal) {
+  TempDir dir("loader_progress");
+  testing::write_shape_folder(dir.path, 40, 24, 9);
+  const Dataset data = read_image_folder(dir.path);
+  std::vector<std::size_t> all(data.samples.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  std::vector<std::size_t> seen;
+  load_inputs(data, all, 16, 0.0, 2, [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 120U);
+    seen.push_back(done);
+  });
+  ASSERT_EQ(seen.size(), 120U);  // one report per image, in order
+  for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], i + 1);
+}
+
 TEST(ImageFolder, BadInputsAreRejectedWithClearErrors) {
   TempDir dir("imagefolder_bad");
   EXPECT_THAT([&] { read_image_folder(dir.path); },
