@@ -70,6 +70,7 @@ void TagDetectorConfig::validate() const {
 int TagDetectorConfig::corrected_bits(TagFamily family) const {
   if (max_corrected_bits) return *max_corrected_bits;
   switch (family) {
+    case TagFamily::k16h5: return 0;
     case TagFamily::kCircle49h12:
     case TagFamily::kCustom48h12:
     case TagFamily::kStandard52h13: return 1;

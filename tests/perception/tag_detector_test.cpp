@@ -77,6 +77,7 @@ TEST(TagDetectorConfig, CorrectedBitsDefaultToOneForTheBigFamilies) {
   EXPECT_EQ(c.corrected_bits(TagFamily::kStandard41h12), 2);
   EXPECT_EQ(c.corrected_bits(TagFamily::kStandard52h13), 1);
   EXPECT_EQ(c.corrected_bits(TagFamily::kCircle49h12), 1);
+  EXPECT_EQ(c.corrected_bits(TagFamily::k16h5), 0);
   c.max_corrected_bits = 0;
   EXPECT_EQ(c.corrected_bits(TagFamily::k36h11), 0);
 }
@@ -171,11 +172,19 @@ TEST_F(RegressionImage, DecimationAndThreadsKeepEveryTag) {
   }
 }
 
-TEST_F(RegressionImage, AnotherFamilyFindsNothing) {
-  TagDetectorConfig c;
-  c.families = {TagFamily::k25h9};
-  TagDetector detector(c);
-  EXPECT_TRUE(detector.detect(image_).empty());
+TEST_F(RegressionImage, OtherFamiliesFindNothing) {
+  // The image holds only 36h11 tags. 16h5 with libapriltag's 2-bit correction finds 8 false
+  // tags here, hence its default of 0 corrected bits.
+  for (const auto family : {TagFamily::k25h9, TagFamily::k16h5, TagFamily::kCircle21h7}) {
+    TagDetectorConfig c;
+    c.families = {family};
+    TagDetector detector(c);
+    EXPECT_TRUE(detector.detect(image_).empty()) << family_name(family);
+  }
+  TagDetectorConfig two_bits;
+  two_bits.families = {TagFamily::k16h5};
+  two_bits.max_corrected_bits = 2;
+  EXPECT_FALSE(TagDetector(two_bits).detect(image_).empty());
 }
 
 // --- visp-images-data: AprilTag/benchmark/640x480, eight families, ids 0 to 4 -------------------

@@ -42,7 +42,9 @@ struct TagDetectorConfig {
   double decode_sharpening = 0.25;
   /// Bit errors corrected when decoding, 0 to 3; unset = automatic: libapriltag's default 2,
   /// but 1 for circle49h12, custom48h12 and standard52h13, whose 2-bit decode tables take
-  /// 35 to 75 s and several GiB to build (measured; standard41h12 takes 1 s).
+  /// 35 to 75 s and several GiB to build (measured; standard41h12 takes 1 s), and 0 for 16h5,
+  /// whose minimum Hamming distance of 5 leaves 2-bit correction with false positives (8 on
+  /// visp-images-data's AprilTag.pgm, which holds no 16h5 tag).
   std::optional<int> max_corrected_bits;
 
   /// The bits corrected for `family` under this config.
