@@ -136,7 +136,10 @@ torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Ten
   } else {
     per_sample = -torch::log_softmax(logits, 1).gather(1, safe.unsqueeze(1)).squeeze(1);
   }
-  return (per_sample * w).sum() / w.sum();
+  const torch::Tensor total = w.sum();
+  // Every labelled sample of the batch is of a class absent from training (weight 0).
+  if (total.item<float>() <= 0.0F) return torch::zeros({});
+  return (per_sample * w).sum() / total;
 }
 
 struct Labels {
@@ -315,7 +318,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   const auto counts = class_counts(data, split.train);
 
   // Class weights n / (K * n_k): every class contributes equally to the loss.
-  std::vector<torch::Tensor> weights;
+  std::vector<torch::Tensor> weights, val_weights;
   for (std::size_t h = 0; h < data.heads.size(); ++h) {
     const std::size_t k = data.heads[h].classes.size();
     std::size_t n = 0;
@@ -327,6 +330,9 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
       }
     }
     weights.push_back(torch::tensor(w));
+    // Validation loss is unweighted: the held-out split's own class mix, and defined even for
+    // a class the training split lacks.
+    val_weights.push_back(torch::ones({static_cast<std::int64_t>(k)}));
   }
 
   // ---- network, optimiser, state ----
@@ -416,7 +422,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
         m.train_accuracy.push_back(labelled[h] ? static_cast<double>(correct[h]) / labelled[h] : 0.0);
       }
       if (!val_inputs.empty()) {
-        val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, weights, info.norm, cfg.batch);
+        val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch);
         m.val_loss = val.loss;
         m.val_accuracy = val.accuracy;
         if (m.val_loss < best_val) {
@@ -460,7 +466,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
     // ---- the model directory ----
     if (!val_inputs.empty()) {
       // A resumed run that had nothing left to train has no fresh validation pass.
-      if (val.predicted.empty()) val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, weights, info.norm, cfg.batch);
+      if (val.predicted.empty()) val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch);
       for (std::size_t h = 0; h < data.heads.size(); ++h) {
         std::vector<int> truth(val_labels.per_head[h].begin(), val_labels.per_head[h].end());
         result.val_reports.push_back(make_head_report(data.heads[h].name, data.heads[h].classes, truth, val.predicted[h]));

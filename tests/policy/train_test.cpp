@@ -1,6 +1,7 @@
 // Training end to end on small generated data sets of coloured shapes.
 #include "vbc/policy/trainer.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -221,6 +222,37 @@ TEST(Train, EarlyStoppingWhenValidationLossStopsImproving) {
   EXPECT_GE(r.history[n - 2].val_loss, best);
   EXPECT_GE(r.history[n - 1].val_loss, best);
   EXPECT_TRUE(std::filesystem::exists(dir.path / "model" / "model.onnx"));
+}
+
+}  // namespace
+}  // namespace vbc::policy
+
+namespace vbc::policy {
+namespace {
+
+TEST(Train, ValidationLossIsFiniteForAClassTheTrainingSplitLacks) {
+  // The fixture has two episodes, a cube and a ball: holding one out leaves its object class
+  // absent from training (class weight 0), yet its validation loss must be defined.
+  testing::TempDir dir("train_absent_class");
+  const Dataset data = read_episode_dataset(std::filesystem::path(VBC_TESTDATA_DIR) / "policy" / "episodes_min");
+  PolicyConfig cfg;
+  cfg.input_size = 32;
+  cfg.epochs = 2;
+  cfg.batch = 4;
+  cfg.val_fraction = 0.5;
+  cfg.seed = 1;
+  const Split split = split_by_group(data, cfg.val_fraction, cfg.seed);
+  const auto train_counts = class_counts(data, split.train);
+  const auto val_counts = class_counts(data, split.val);
+  std::size_t absent = 0;
+  for (std::size_t c = 0; c < 2; ++c) absent += train_counts[0][c] == 0 && val_counts[0][c] > 0;
+  ASSERT_EQ(absent, 1U) << "the split no longer holds out a class; pick another seed";
+  const TrainResult r = train(data, cfg, dir.path / "model", false);
+  ASSERT_EQ(r.history.size(), 2U);
+  for (const auto& e : r.history) {
+    EXPECT_TRUE(std::isfinite(e.val_loss)) << "epoch " << e.epoch;
+    EXPECT_TRUE(std::isfinite(e.train_loss)) << "epoch " << e.epoch;
+  }
 }
 
 }  // namespace
