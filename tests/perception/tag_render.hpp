@@ -75,9 +75,11 @@ inline vpImage<unsigned char> render_tags(const std::vector<RenderedTag>& tags,
   const vpCameraParameters fine_cam(cam.get_px() * n, cam.get_py() * n, cam.get_u0() * n + offset,
                                     cam.get_v0() * n + offset);
   vpImage<unsigned char> fine(height * n, width * n, background);
-  // One shared z-buffer: nearer tags hide farther ones. (The static list overload of
-  // vpImageSimulator::getImage paints each plane's whole bounding box, so it is not used.)
-  vpMatrix z_buffer(height * n, width * n, -1.0);
+  // One shared z-buffer when several tags may overlap: nearer tags hide farther ones. (The
+  // static list overload of vpImageSimulator::getImage paints each plane's whole bounding box,
+  // so it is not used.)
+  vpMatrix z_buffer;
+  if (tags.size() > 1) z_buffer.resize(height * n, width * n, false), z_buffer = -1.0;
   // vpImageSimulator's frame: x right, y down the texture, z into it = ViSP tag frame * Rx(pi).
   const vpHomogeneousMatrix t_M_sim(0, 0, 0, M_PI, 0, 0);
   for (const auto& tag : tags) {
@@ -94,7 +96,11 @@ inline vpImage<unsigned char> render_tags(const std::vector<RenderedTag>& tags,
     sim.setInterpolationType(vpImageSimulator::BILINEAR_INTERPOLATION);
     sim.init(tex, X);
     sim.setCameraPosition(tag.c_M_t * t_M_sim);
-    sim.getImage(fine, fine_cam, z_buffer);
+    if (tags.size() > 1) {
+      sim.getImage(fine, fine_cam, z_buffer);
+    } else {
+      sim.getImage(fine, fine_cam);
+    }
   }
   vpImage<unsigned char> image(height, width);
   for (unsigned i = 0; i < height; ++i) {
