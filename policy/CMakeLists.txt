@@ -24,3 +24,6 @@ vbc_add_component(policy
     src/trainer.cpp
   PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn
   PRIVATE_DEPS ${TORCH_LIBRARIES} onnx onnx_proto nlohmann_json::nlohmann_json Threads::Threads)
+
+# The temporal filter of predicted phases used in the loop (app's learned policy).
+target_sources(vbc_policy PRIVATE src/phase_filter.cpp)

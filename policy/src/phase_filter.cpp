@@ -1,0 +1,75 @@
+#include "vbc/policy/phase_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+namespace vbc::policy {
+
+void PhaseFilterConfig::validate() const {
+  auto fail = [](const char* field, double value, const char* rule) {
+    std::ostringstream msg;
+    msg << "PhaseFilterConfig::" << field << " = " << value << ". Violated constraint: " << rule;
+    throw std::invalid_argument(msg.str());
+  };
+  if (window < 1) fail("window", window, "window >= 1");
+  if (!(switch_share > 0 && switch_share <= 1)) fail("switch_share", switch_share, "0 < switch_share <= 1");
+}
+
+PhaseFilter::PhaseFilter(std::size_t phase_count, PhaseFilterConfig config)
+    : phase_count_(phase_count), config_(config) {
+  config_.validate();
+  if (phase_count_ == 0) throw std::invalid_argument("PhaseFilter: phase_count must be >= 1");
+}
+
+void PhaseFilter::reset() {
+  window_.clear();
+  phase_ = 0;
+  frames_in_phase_ = 0;
+}
+
+std::size_t PhaseFilter::update(const std::vector<float>& probabilities) {
+  ++frames_in_phase_;
+  const bool valid = probabilities.size() == phase_count_ &&
+                     std::all_of(probabilities.begin(), probabilities.end(),
+                                 [](float p) { return std::isfinite(p) && p >= 0; });
+  if (valid) {
+    // Normalise so each frame casts one vote, however its scores are scaled.
+    const float sum = std::accumulate(probabilities.begin(), probabilities.end(), 0.0f);
+    std::vector<float> vote(phase_count_, 0.0f);
+    if (sum > 0) {
+      for (std::size_t i = 0; i < phase_count_; ++i) vote[i] = probabilities[i] / sum;
+    }
+    window_.push_back(std::move(vote));
+    if (window_.size() > static_cast<std::size_t>(config_.window)) window_.pop_front();
+  }
+  if (window_.empty()) return phase_;
+
+  std::vector<double> share(phase_count_, 0.0);
+  for (const auto& v : window_) {
+    for (std::size_t i = 0; i < phase_count_; ++i) share[i] += v[i];
+  }
+  for (auto& s : share) s /= static_cast<double>(config_.window);  // an unfilled window votes less
+
+  std::size_t next = phase_;
+  if (!config_.ordered) {
+    next = static_cast<std::size_t>(std::max_element(share.begin(), share.end()) - share.begin());
+  } else {
+    const std::size_t successor = (phase_ + 1) % phase_count_;
+    if (successor != phase_ && share[successor] >= config_.switch_share && share[successor] > share[phase_]) {
+      next = successor;
+    }
+  }
+  if (next != phase_) {
+    phase_ = next;
+    frames_in_phase_ = 0;
+    // The votes that moved us on are spent: the new phase starts from a clean window, so
+    // the one after it needs its own majority.
+    window_.clear();
+  }
+  return phase_;
+}
+
+}  // namespace vbc::policy

@@ -1,0 +1,85 @@
+#include "vbc/policy/phase_filter.hpp"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace vbc::policy {
+namespace {
+
+constexpr std::size_t kPhases = 9;
+
+std::vector<float> one_hot(std::size_t i) {
+  std::vector<float> p(kPhases, 0.0f);
+  p[i] = 1.0f;
+  return p;
+}
+
+// A demonstration's true phases: `frames` frames of each phase, `cycles` objects in a row.
+std::vector<std::size_t> true_phases(int frames, int cycles) {
+  std::vector<std::size_t> out;
+  for (int c = 0; c < cycles; ++c) {
+    for (std::size_t p = 0; p < kPhases; ++p) out.insert(out.end(), static_cast<std::size_t>(frames), p);
+  }
+  return out;
+}
+
+TEST(PhaseFilter, FollowsCleanPredictionsWithABoundedDelayAndWraps) {
+  PhaseFilter filter(kPhases);
+  const auto truth = true_phases(20, 2);
+  std::size_t worst_delay = 0, delay = 0;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const auto out = filter.update(one_hot(truth[k]));
+    delay = out == truth[k] ? 0 : delay + 1;
+    worst_delay = std::max(worst_delay, delay);
+  }
+  // A majority of a 7-frame window: the switch comes on the 4th frame of the new phase.
+  EXPECT_EQ(worst_delay, 3u);
+  EXPECT_EQ(filter.phase(), kPhases - 1);
+}
+
+TEST(PhaseFilter, NoisyPredictionsNeverSkipOrGoBackAPhase) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::uniform_int_distribution<std::size_t> any(0, kPhases - 1);
+  PhaseFilter filter(kPhases);
+  const auto truth = true_phases(25, 3);
+  std::size_t previous = 0, mismatches = 0;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    // 30 % of frames are misclassified as a random phase.
+    const auto out = filter.update(one_hot(u(rng) < 0.3f ? any(rng) : truth[k]));
+    EXPECT_TRUE(out == previous || out == (previous + 1) % kPhases) << "frame " << k;
+    previous = out;
+    mismatches += out != truth[k];
+  }
+  // Only the switching delays differ from the truth: a few frames per phase.
+  EXPECT_LT(mismatches, truth.size() / 5);
+  EXPECT_EQ(filter.phase(), kPhases - 1);
+}
+
+TEST(PhaseFilter, BadInputIsNoVote) {
+  PhaseFilter filter(kPhases);
+  for (int i = 0; i < 10; ++i) filter.update(one_hot(1));
+  ASSERT_EQ(filter.phase(), 1u);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(filter.update({NAN, 1, 0}), 1u);
+    EXPECT_EQ(filter.update(std::vector<float>(kPhases, -1.0f)), 1u);
+  }
+  filter.reset();
+  EXPECT_EQ(filter.phase(), 0u);
+  EXPECT_THROW(PhaseFilter(0), std::invalid_argument);
+  PhaseFilterConfig bad;
+  bad.window = 0;
+  EXPECT_THROW(PhaseFilter(kPhases, bad), std::invalid_argument);
+}
+
+TEST(PhaseFilter, UnorderedModeIsTheWindowedVote) {
+  PhaseFilterConfig config;
+  config.ordered = false;
+  PhaseFilter filter(kPhases, config);
+  for (int i = 0; i < 7; ++i) filter.update(one_hot(5));
+  EXPECT_EQ(filter.phase(), 5u);  // jumps straight to phase 5
+}
+
+}  // namespace
+}  // namespace vbc::policy
