@@ -32,6 +32,9 @@ int run_train(const TrainOptions& o) {
   cfg.epochs = o.epochs > 0 ? o.epochs : (o.resume ? 0 : cfg.epochs);
   if (!o.resume) cfg.validate();
 
+  if (o.resume) {
+    spdlog::info("train --resume: the checkpoint's configuration holds; only --epochs and --threads apply");
+  }
   const auto format = resolve_data_format(o.data, o.format);
   const policy::Dataset data = policy::read_dataset(o.data, format);
   spdlog::info("train: {} samples, {} head(s), format {}", data.samples.size(), data.heads.size(), data.format);
