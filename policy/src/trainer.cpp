@@ -99,6 +99,16 @@ json report_to_json(const HeadReport& r) {
 
 }  // namespace
 
+std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts) {
+  std::size_t n = 0;
+  for (auto c : counts) n += c;
+  std::vector<float> w(counts.size(), 0.0F);
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    if (counts[c]) w[c] = static_cast<float>(n) / static_cast<float>(counts.size() * counts[c]);
+  }
+  return w;
+}
+
 double learning_rate(const PolicyConfig& c, int epoch0) {
   switch (c.schedule) {
     case LrSchedule::kConstant: return c.lr;
@@ -321,14 +331,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   std::vector<torch::Tensor> weights, val_weights;
   for (std::size_t h = 0; h < data.heads.size(); ++h) {
     const std::size_t k = data.heads[h].classes.size();
-    std::size_t n = 0;
-    for (auto c : counts[h]) n += c;
-    std::vector<float> w(k, 1.0F);
-    if (cfg.balance_classes) {
-      for (std::size_t c = 0; c < k; ++c) {
-        w[c] = counts[h][c] ? static_cast<float>(n) / static_cast<float>(k * counts[h][c]) : 0.0F;
-      }
-    }
+    const std::vector<float> w = cfg.balance_classes ? balanced_class_weights(counts[h]) : std::vector<float>(k, 1.0F);
     weights.push_back(torch::tensor(w));
     // Validation loss is unweighted: the held-out split's own class mix, and defined even for
     // a class the training split lacks.

@@ -257,3 +257,22 @@ TEST(Train, ValidationLossIsFiniteForAClassTheTrainingSplitLacks) {
 
 }  // namespace
 }  // namespace vbc::policy
+
+namespace vbc::policy {
+namespace {
+
+TEST(ClassBalance, WeightsEqualiseTheClasses) {
+  const auto w = balanced_class_weights({10, 30, 0, 60});
+  ASSERT_EQ(w.size(), 4U);
+  // n = 100, K = 4: 100 / (4 * n_k).
+  EXPECT_FLOAT_EQ(w[0], 2.5F);
+  EXPECT_FLOAT_EQ(w[1], 100.0F / 120.0F);
+  EXPECT_FLOAT_EQ(w[2], 0.0F);
+  EXPECT_FLOAT_EQ(w[3], 100.0F / 240.0F);
+  // Each non-empty class's total weight n_k * w_k is the same.
+  EXPECT_FLOAT_EQ(10 * w[0], 30 * w[1]);
+  EXPECT_FLOAT_EQ(10 * w[0], 60 * w[3]);
+}
+
+}  // namespace
+}  // namespace vbc::policy

@@ -63,6 +63,10 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg,
                   const std::filesystem::path& out_dir, bool resume,
                   const TrainCallback& progress = {});
 
+/// Class-balancing loss weights n / (K n_k) from per-class sample counts n_k (n their sum, K
+/// the number of classes), so every class weighs the same in the loss; 0 for an empty class.
+std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts);
+
 /// The learning rate of 0-based epoch `epoch`: constant lr; step lr * 0.1^(epoch / lr_step_epochs);
 /// cosine 0.01 lr + 0.99 lr (1 + cos(pi epoch / epochs)) / 2.
 double learning_rate(const PolicyConfig& cfg, int epoch);
