@@ -104,6 +104,12 @@ vpHomogeneousMatrix PickPlaceSkill::desired_tag_pose(double tcp_height,
   return (t_M_p * p_M_g * g_M_c_).inverse();
 }
 
+vpHomogeneousMatrix PickPlaceSkill::transport_point() const {
+  vpHomogeneousMatrix t_M_p = task_.tag_M_place;
+  for (unsigned int i = 0; i < 3; ++i) t_M_p[i][3] *= config_.transport_fraction;
+  return t_M_p;
+}
+
 double PickPlaceSkill::transport_yaw() const {
   // Score: how far toward the image border the bin tag's corners fall, relative to the
   // principal point (the image taken as 2 u0 x 2 v0); the lowest wins.
@@ -113,7 +119,7 @@ double PickPlaceSkill::transport_yaw() const {
   for (int i = 0; i < 72; ++i) {
     const double yaw = i * M_PI / 36;
     const vpHomogeneousMatrix c_M_t =
-        desired_tag_pose(config_.transport_height, task_.tag_M_place, yaw);
+        desired_tag_pose(config_.transport_height, transport_point(), yaw);
     double score = 0;
     for (vpPoint p : {vpPoint(-h, -h, 0), vpPoint(h, -h, 0), vpPoint(h, h, 0), vpPoint(-h, h, 0)}) {
       p.track(c_M_t);
@@ -171,7 +177,7 @@ void PickPlaceSkill::enter(Phase phase, const SkillObservation& obs) {
   const bool to_bin = phase == Phase::kTransport;
   if (to_bin) transport_yaw_ = transport_yaw();
   const vpHomogeneousMatrix target =
-      to_bin ? desired_tag_pose(height, task_.tag_M_place, transport_yaw_) : desired_tag_pose(height);
+      to_bin ? desired_tag_pose(height, transport_point(), transport_yaw_) : desired_tag_pose(height);
   if (servo.set_target(target) != ServoStatus::kRunning) {
     failed_ = true;
     failure_ = SkillFailure::kInvalidTarget;
@@ -213,7 +219,7 @@ void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo
       const vpHomogeneousMatrix c_M_g = g_M_c_.inverse();
       const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
       if (to_bin) {
-        b_M_g_goal_ = *b_M_t * desired_tag_pose(h, task_.tag_M_place, transport_yaw_).inverse() * c_M_g;
+        b_M_g_goal_ = *b_M_t * desired_tag_pose(h, transport_point(), transport_yaw_).inverse() * c_M_g;
       } else {
         // a square tag: the goal turned by pi about the tag normal is as good, take the closer
         const vpHomogeneousMatrix a = *b_M_t * desired_tag_pose(h).inverse() * c_M_g;
@@ -314,7 +320,18 @@ void PickPlaceSkill::move_phase(const SkillObservation& obs, SkillCommand& out) 
         b_M_g_goal_ = b_M_g * up(config_.pre_grasp_height - task_.grasp_height);
         break;
       case Phase::kLift: b_M_g_goal_ = up(config_.lift_height) * b_M_g; break;
-      case Phase::kPlace: b_M_g_goal_ = up(-config_.place_drop) * b_M_g; break;
+      case Phase::kPlace: {
+        // Over the place point from the bin tag's last pose, else straight down.
+        std::optional<vpHomogeneousMatrix> b_M_k = b_M_bin_seen_ ? b_M_bin_seen_ : obs.b_M_bin;
+        if (b_M_k && finite(*b_M_k) && b_M_k->isAnHomogeneousMatrix(1e-6)) {
+          const double h = config_.transport_height - config_.place_drop;
+          b_M_g_goal_ = *b_M_k * desired_tag_pose(h, task_.tag_M_place, transport_yaw_).inverse() *
+                        g_M_c_.inverse();
+        } else {
+          b_M_g_goal_ = up(-config_.place_drop) * b_M_g;
+        }
+        break;
+      }
       default: b_M_g_goal_ = up(config_.retreat_height) * b_M_g; break;
     }
     move_started_ = true;

@@ -26,6 +26,8 @@ void validate(const SkillConfig& c) {
   require(c.grasp_height < c.pre_grasp_height, "grasp_height", c.grasp_height,
           "grasp_height < pre_grasp_height");
   require(std::isfinite(c.transport_height), "transport_height", c.transport_height, "finite");
+  require(c.transport_fraction >= 0 && c.transport_fraction <= 1, "transport_fraction",
+          c.transport_fraction, "0 <= transport_fraction <= 1");
   require(c.place_drop >= 0, "place_drop", c.place_drop, "place_drop >= 0");
   require(c.lift_height >= 0, "lift_height", c.lift_height, "lift_height >= 0");
   require(c.retreat_height >= 0, "retreat_height", c.retreat_height, "retreat_height >= 0");

@@ -14,7 +14,9 @@
 /// - grasp: hold still, close; done once the gripper holds;
 /// - lift: straight up by lift_height (base frame z);
 /// - transport: servo on the bin's tag to transport_height;
-/// - place: straight down by place_drop;
+/// - place: straight to place_drop below the transport height over the place point, from the
+///   bin tag's pose last seen by the wrist camera (else the observation's estimate, else
+///   straight down);
 /// - release: hold still, open; done once the gripper no longer holds (release_frames);
 /// - retreat: straight up by retreat_height.
 /// In approach and transport, until the wrist camera first sees the tag in that phase, the skill
@@ -157,6 +159,9 @@ class PickPlaceSkill {
   /// malformed (then it holds).
   bool straight_move(const SkillObservation& obs, SkillCommand& out);
   void remember(const SkillObservation& obs);
+  /// The transport servo's point in the bin tag's frame: transport_fraction of the way to the
+  /// place point.
+  vpHomogeneousMatrix transport_point() const;
   void hold(SkillCommand& out, const SkillObservation& obs);
   void lost(SkillCommand& out, SkillFailure failure);
   double gripper_for(Phase phase) const;

@@ -26,6 +26,10 @@ struct SkillConfig {
   double grasp_height = -0.02;
   /// TCP height above the bin's tag at the end of transport [m].
   double transport_height = 0.15;
+  /// Transport ends above this fraction of the way from the bin's tag to the place point
+  /// (SkillTask::tag_M_place), so that the tag stays well in the wrist camera's view; place
+  /// then moves straight to the place point, place_drop lower, from the tag pose last seen.
+  double transport_fraction = 0.5;
   /// Vertical travel of the place, lift and retreat moves [m] (down, up, up in the base frame).
   double place_drop = 0.05;
   double lift_height = 0.10;
