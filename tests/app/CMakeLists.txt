@@ -1,0 +1,1 @@
+vbc_add_gtest(app registry_file LIBS vbc::app LABELS unit)
