@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   CommandBody body;
   add_board_command(root, body);
   add_calibrate_command(root, body);
+  add_collect_command(root, body);
   add_detect_command(root, body);
   add_policy_commands(root, body);
   add_sim_command(root, body);

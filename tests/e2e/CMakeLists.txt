@@ -5,3 +5,5 @@ add_dependencies(test_e2e_detect vbc)
 vbc_add_gtest(e2e calibrate LIBS vbc::perception visp_robot visp_io yaml-cpp nlohmann_json::nlohmann_json
               LABELS integration TIMEOUT 300)
 add_dependencies(test_e2e_calibrate vbc)
+vbc_add_gtest(e2e collect LIBS yaml-cpp nlohmann_json::nlohmann_json opencv_videoio LABELS integration TIMEOUT 600)
+add_dependencies(test_e2e_collect vbc)

@@ -23,6 +23,7 @@ enum ExitCode : int {
 // Each registers one subcommand on `root`; when the user selects it, `body` is set.
 void add_board_command(CLI::App& root, CommandBody& body);
 void add_calibrate_command(CLI::App& root, CommandBody& body);
+void add_collect_command(CLI::App& root, CommandBody& body);
 void add_detect_command(CLI::App& root, CommandBody& body);
 void add_policy_commands(CLI::App& root, CommandBody& body);  // train, eval, export
 void add_sim_command(CLI::App& root, CommandBody& body);

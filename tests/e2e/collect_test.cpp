@@ -1,0 +1,99 @@
+// End-to-end test of `vbc collect`: short episodes of sort3 recorded as an episode dataset, and
+// an interrupted collection resumed without recording a seed twice.
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "../support/run_command.hpp"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using test::run_command;
+using test::vbc;
+
+class CollectCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vbc_collect_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // sort3 cut to 1.5 simulated seconds per episode, its URDF path made absolute.
+    YAML::Node scenario = YAML::LoadFile(std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml");
+    scenario["arm"]["urdf"] = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
+    scenario["time_limit"] = 1.5;
+    std::ofstream(dir_ / "short.yaml") << YAML::Dump(scenario);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string collect(int episodes) const {
+    return vbc() + " collect --scenario " + (dir_ / "short.yaml").string() + " --policy scripted --seed 7 --episodes " +
+           std::to_string(episodes) + " --out " + (dir_ / "data").string() + " --json " + (dir_ / "report.json").string();
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CollectCli, RecordsEpisodesAndResumes) {
+  auto r = run_command(collect(2));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(std::ifstream(dir_ / "data" / "dataset.json"));
+  const std::vector<std::string> phases = {"approach", "pre_grasp", "descend", "grasp", "lift",
+                                           "transport", "place", "release", "retreat"};
+  // The action classes are the skill's phases in order; the object classes those of sort3.
+  EXPECT_EQ(info["classes"]["action"].get<std::vector<std::string>>(), phases);
+  EXPECT_EQ(info["classes"]["object"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"box", "cylinder", "pen"}));
+
+  std::set<std::uint64_t> seeds;
+  for (const auto& e : fs::directory_iterator(dir_ / "data" / "episodes")) {
+    const auto episode = nlohmann::json::parse(std::ifstream(e.path() / "episode.json"));
+    seeds.insert(episode["seed"].get<std::uint64_t>());
+    // One row per frame at the camera rate (30 Hz) over the 1.5 s episode, each labelled with a phase.
+    std::ifstream csv(e.path() / "frames.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_THAT(line, HasSubstr("action"));
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      ++rows;
+      const auto first = line.find(','), second = line.find(',', first + 1), third = line.find(',', second + 1);
+      const auto action = line.substr(second + 1, third - second - 1);
+      EXPECT_NE(std::find(phases.begin(), phases.end(), action), phases.end()) << action;
+    }
+    EXPECT_NEAR(rows, 45, 2);
+    cv::VideoCapture video((e.path() / "scene.mp4").string());
+    ASSERT_TRUE(video.isOpened());
+    EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), rows);
+  }
+  EXPECT_EQ(seeds, (std::set<std::uint64_t>{7, 8}));
+
+  // Asked for three, with two recorded: only seed 9 is run.
+  r = run_command(collect(3));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto report = nlohmann::json::parse(std::ifstream(dir_ / "report.json"));
+  EXPECT_EQ(report["already_recorded"].get<int>(), 2);
+  EXPECT_EQ(report["recorded"].get<int>(), 1);
+  EXPECT_EQ(report["episodes_detail"][0]["seed"].get<int>(), 9);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "data" / "episodes"), fs::directory_iterator{}), 3);
+}
+
+TEST_F(CollectCli, BadScenarioIsAClearError) {
+  std::ofstream(dir_ / "bad.yaml") << "name: x\nfoo: 1\n";
+  const auto r = run_command(vbc() + " collect --scenario " + (dir_ / "bad.yaml").string() + " --out " + (dir_ / "d").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("bad.yaml"));
+  EXPECT_FALSE(fs::exists(dir_ / "d" / "episodes"));
+}
+
+}  // namespace
+}  // namespace vbc
