@@ -32,6 +32,22 @@ std::unique_ptr<perception::TagDetector> detector_for(perception::TagFamily fami
   return std::make_unique<perception::TagDetector>(config);
 }
 
+// The pose of the calibration target in one image: the whole board, or else the single tag
+// `tag_id` of edge `tag_size_m`; nullopt when it is not seen.
+std::optional<vpHomogeneousMatrix> target_pose(const vpImage<unsigned char>& image,
+                                               const std::optional<perception::BoardSpec>& board,
+                                               perception::TagDetector* detector, int tag_id,
+                                               double tag_size_m, const vpCameraParameters& cam) {
+  if (board) {
+    if (auto view = perception::detect_board(*board, image, detector)) return perception::estimate_board_pose(*view, cam);
+    return std::nullopt;
+  }
+  for (const auto& d : detector->detect(image)) {
+    if (d.id == tag_id) return perception::estimate_tag_pose(d.corners, cam, tag_size_m).c_M_t;
+  }
+  return std::nullopt;
+}
+
 // ---------------------------------------------------------------------------------------------
 struct IntrinsicsOptions {
   std::string board;
@@ -148,15 +164,8 @@ int run_extrinsics(const ExtrinsicsOptions& o) {
   {
     ProgressBar progress("detect reference", files.size());
     for (const auto& file : files) {
-      const auto image = read_grey_image(file);
-      std::optional<vpHomogeneousMatrix> pose;
-      if (board) {
-        if (auto view = perception::detect_board(*board, image, detector.get())) pose = perception::estimate_board_pose(*view, camera.cam);
-      } else {
-        for (const auto& d : detector->detect(image)) {
-          if (d.id == o.reference_tag) pose = perception::estimate_tag_pose(d.corners, camera.cam, o.tag_size_m).c_M_t;
-        }
-      }
+      const auto pose = target_pose(read_grey_image(file), board, detector.get(), o.reference_tag,
+                                    o.tag_size_m, camera.cam);
       if (pose) {
         s_M_w.push_back(*pose);
         used.push_back(file.string());
@@ -245,15 +254,8 @@ int run_hand_eye(const HandEyeOptions& o) {
       }
       fs::path image_path = list[i]["image"].as<std::string>();
       if (image_path.is_relative()) image_path = o.stations.parent_path() / image_path;
-      const auto image = read_grey_image(image_path);
-      std::optional<vpHomogeneousMatrix> pose;
-      if (board) {
-        if (auto view = perception::detect_board(*board, image, detector.get())) pose = perception::estimate_board_pose(*view, camera->cam);
-      } else {
-        for (const auto& d : detector->detect(image)) {
-          if (d.id == o.tag_id) pose = perception::estimate_tag_pose(d.corners, camera->cam, o.tag_size_m).c_M_t;
-        }
-      }
+      const auto pose = target_pose(read_grey_image(image_path), board, detector.get(), o.tag_id,
+                                    o.tag_size_m, camera->cam);
       if (!pose) throw std::runtime_error(where + ": the board is not found in '" + image_path.string() + "'");
       s.c_M_t = *pose;
     } else {
