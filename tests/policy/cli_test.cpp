@@ -44,7 +44,7 @@ TEST(Cli, TrainEvalExportOnShapes) {
   TempDir dir("cli_ok");
   const fs::path data = dir.path / "shapes", model = dir.path / "model";
   testing::write_shape_folder(data, 12, 32, 3);
-  CliRun r = vbc("train --data " + data.string() + " --input-size 32 --epochs 2 --batch 8 --seed 3 --out " + model.string());
+  CliRun r = vbc("train --data " + data.string() + " --input-size 32 --epochs 2 --batch 8 --seed 3 --threads 1 --out " + model.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("trained 2 epoch(s)"));
   for (const char* f : {"model.onnx", "model.json", "checkpoint.pt", "metrics.json", "learning_curves.png"}) {
@@ -77,7 +77,7 @@ TEST(Cli, TrainEvalExportOnShapes) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(slurp(dir.path / "exported" / "model.onnx"), slurp(model / "model.onnx"));
 
-  r = vbc("train --data " + data.string() + " --input-size 32 --epochs 3 --batch 8 --resume --out " + model.string());
+  r = vbc("train --data " + data.string() + " --input-size 32 --epochs 3 --batch 8 --threads 1 --resume --out " + model.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("trained 3 epoch(s)"));
 }

@@ -49,7 +49,7 @@ TEST(ParameterCount, FastPresetLibTorchAgreesWithTheFormula) {
 // training steps so that batch-norm statistics and weights are not at their initial values.
 void expect_parity(Arch arch, int size, const std::vector<HeadSpec>& heads) {
   TempDir dir("parity_" + arch_name(arch));
-  TorchReference net(arch, size, heads, 3, 2);
+  TorchReference net(arch, size, heads, 3, 1);
   std::mt19937_64 rng(4);
   for (int step = 0; step < 3; ++step) {
     std::vector<std::vector<int>> labels(heads.size());
@@ -92,7 +92,7 @@ TEST(PolicyModel, MissingOrBrokenModelDirectoryIsAClearError) {
   std::ofstream(dir.path / "model.json") << "{\"arch\": \"fast\"}";
   EXPECT_THAT([&] { PolicyModel::load(dir.path); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("malformed")));
-  TorchReference net(Arch::kFast, 32, {{kObjectHead, {"a", "b"}}}, 1, 2);
+  TorchReference net(Arch::kFast, 32, {{kObjectHead, {"a", "b"}}}, 1, 1);
   net.export_model(dir.path, Normalisation{});
   std::filesystem::resize_file(dir.path / "model.onnx", 100);
   EXPECT_THROW(PolicyModel::load(dir.path), std::runtime_error);
@@ -103,7 +103,7 @@ TEST(PolicyModel, MissingOrBrokenModelDirectoryIsAClearError) {
 
 TEST(PolicyModel, PredictsACropOfAnyImageSize) {
   TempDir dir("model_crop");
-  TorchReference net(Arch::kFast, 32, {{kObjectHead, {"a", "b"}}}, 1, 2);
+  TorchReference net(Arch::kFast, 32, {{kObjectHead, {"a", "b"}}}, 1, 1);
   net.export_model(dir.path, Normalisation{});
   PolicyModel model = PolicyModel::load(dir.path);
   const cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(10, 200, 30));

@@ -38,6 +38,9 @@ PolicyConfig small_fast_config() {
   cfg.early_stop_patience = 0;
   cfg.augment.shift_px = 2;
   cfg.seed = 7;
+  // One LibTorch thread: ctest runs two tests at once on the 2-core CI machine, and two
+  // OpenMP teams spinning against each other cost three times the wall time (BENCHMARKS.md).
+  cfg.threads = 1;
   return cfg;
 }
 
@@ -105,6 +108,7 @@ TEST(Train, ResumeContinuesBitForBit) {
   PolicyConfig cfg = small_fast_config();
   cfg.epochs = 3;
   cfg.batch = 16;
+  cfg.threads = 0;  // all threads: determinism must hold for the multi-threaded kernels too
   const TrainResult straight = train(data, cfg, dir.path / "straight", false);
 
   // Interrupt after epoch 2 (the callback throws once that epoch's checkpoint is written).
@@ -212,6 +216,7 @@ TEST(Train, EarlyStoppingWhenValidationLossStopsImproving) {
   cfg.augment.enabled = false;
   cfg.early_stop_patience = 2;
   cfg.val_fraction = 0.3;
+  cfg.threads = 1;
   const TrainResult r = train(data, cfg, dir.path / "model", false);
   ASSERT_TRUE(r.early_stopped);
   ASSERT_LT(r.history.size(), 30U);
@@ -241,6 +246,7 @@ TEST(Train, ValidationLossIsFiniteForAClassTheTrainingSplitLacks) {
   cfg.batch = 4;
   cfg.val_fraction = 0.5;
   cfg.seed = 1;
+  cfg.threads = 1;
   const Split split = split_by_group(data, cfg.val_fraction, cfg.seed);
   const auto train_counts = class_counts(data, split.train);
   const auto val_counts = class_counts(data, split.val);
