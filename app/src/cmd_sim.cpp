@@ -11,6 +11,7 @@
 #include "vbc/app/atomic_file.hpp"
 #include "vbc/app/commands.hpp"
 #include "vbc/app/episode_runner.hpp"
+#include "vbc/app/expert_policy.hpp"
 #include "vbc/app/progress.hpp"
 #include "vbc/app/scenario_file.hpp"
 
@@ -24,6 +25,7 @@ struct SimOptions {
   std::uint64_t seed = 0;
   std::string policy = "scripted";
   std::string record, video, json;
+  std::string plots;  // expert: servo error PNGs
 };
 
 nlohmann::json to_json(const EpisodeResult& r) {
@@ -42,6 +44,8 @@ nlohmann::json to_json(const EpisodeResult& r) {
 int run_sim(const SimOptions& o) {
   Scenario scenario = load_scenario(o.scenario);
   std::unique_ptr<Policy> policy = make_policy(o.policy);
+  auto* expert = dynamic_cast<ExpertPolicy*>(policy.get());
+  if (expert != nullptr && !o.plots.empty()) expert->set_plot_dir(o.plots);
   RunOptions run;
   run.record_dir = o.record;
   run.video = o.video;
@@ -67,10 +71,14 @@ int run_sim(const SimOptions& o) {
   runner.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double rate = o.episodes ? double(successes) / o.episodes : 0.0;
-  const nlohmann::json report = {{"episodes", o.episodes},   {"successes", successes},
-                                 {"success_rate", rate},     {"sim_time_s", sim_time},
-                                 {"wall_time_s", wall},      {"scenario", scenario.name},
-                                 {"policy", policy->name()}, {"episodes_detail", detail}};
+  nlohmann::json report = {{"episodes", o.episodes},   {"successes", successes},
+                           {"success_rate", rate},     {"sim_time_s", sim_time},
+                           {"wall_time_s", wall},      {"scenario", scenario.name},
+                           {"policy", policy->name()}, {"episodes_detail", detail}};
+  if (expert != nullptr) {
+    expert->flush_plot();
+    report["grasp_alignment"] = grasp_alignment_report(expert->grasp_alignments());
+  }
   if (o.json == "-") {
     std::cout << report.dump(2) << '\n';
   } else if (!o.json.empty()) {
@@ -81,6 +89,7 @@ int run_sim(const SimOptions& o) {
   if (o.json != "-") {
     std::cout << "sim: " << successes << "/" << o.episodes << " episodes succeeded ("
               << rate * 100 << " %), " << sim_time << " s simulated in " << wall << " s\n";
+    if (expert != nullptr) std::cout << grasp_alignment_summary(expert->grasp_alignments()) << '\n';
   }
   return successes == o.episodes ? kExitOk : kExitTaskFailed;
 }
@@ -98,11 +107,13 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "seed of the first episode")->capture_default_str();
-  cmd->add_option("--policy", opts->policy, "scripted (ground-truth expert)")
+  cmd->add_option("--policy", opts->policy,
+                  "scripted (ground-truth expert) or expert (visual servo on the wrist camera)")
       ->capture_default_str();
   cmd->add_option("--record", opts->record, "write the episodes as an episode dataset here");
   cmd->add_option("--video", opts->video, "write the scene camera of all episodes to this mp4");
   cmd->add_option("--json", opts->json, "write the JSON report to FILE ('-' = stdout)");
+  cmd->add_option("--plots", opts->plots, "expert: servo error curves, one PNG per episode, here");
   cmd->footer("Exit code 0 when every episode succeeded, 3 when some failed, 1 on bad input.");
   cmd->callback([opts, &body] { body = [opts] { return run_sim(*opts); }; });
 }

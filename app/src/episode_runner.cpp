@@ -11,6 +11,7 @@
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
 #include "vbc/app/atomic_file.hpp"
+#include "vbc/app/expert_policy.hpp"
 #include "vbc/app/scripted_policy.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/policy/episode_writer.hpp"
@@ -26,8 +27,9 @@ Policy::~Policy() = default;
 std::unique_ptr<Policy> make_policy(const std::string& name) {
   // New policies (the control issue's "expert", a learned MODEL_DIR) add a branch here.
   if (name == "scripted") return std::make_unique<ScriptedPolicy>();
+  if (name == "expert") return std::make_unique<ExpertPolicy>();
   throw std::invalid_argument("--policy = " + name +
-                              ". Violated constraint: a known policy (scripted)");
+                              ". Violated constraint: a known policy (scripted, expert)");
 }
 
 namespace {

@@ -1,0 +1,381 @@
+#include "vbc/app/expert_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <visp3/core/vpImage.h>
+#include <visp3/core/vpImageConvert.h>
+
+#include "vbc/perception/tag_family.hpp"
+#include "vbc/perception/tag_pose.hpp"
+#include "vbc/sim/tag_texture.hpp"
+
+namespace vbc::app {
+
+using control::Phase;
+using control::SkillStatus;
+
+namespace {
+
+bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
+  return d.id == t.id && d.family == perception::parse_tag_family(t.family);
+}
+
+vpImage<unsigned char> to_grey(const cv::Mat& image) {
+  cv::Mat g = image;
+  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  vpImage<unsigned char> I;
+  vpImageConvert::convert(g, I);
+  return I;
+}
+
+// The bin's tag lies on the table in front of the bin (sim/src/world.cpp, the bin builder):
+// at x = half inner size + two wall thicknesses + 6 mm + half the printed tag, in the bin frame.
+vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) {
+  const double off = 0.5 * b.inner_size[0] + 2 * b.wall_thickness + 0.006 +
+                     0.5 * b.tag.size * sim::tag_image_scale(b.tag.family);
+  return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
+}
+
+double wrap_half_turn(double a) {  // to [-pi/2, pi/2): an axis, not a direction
+  a = std::fmod(a + M_PI / 2, M_PI);
+  if (a < 0) a += M_PI;
+  return a - M_PI / 2;
+}
+
+}  // namespace
+
+nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps) {
+  std::vector<double> h, v, y;
+  nlohmann::json each = nlohmann::json::array();
+  for (const GraspAlignment& g : grasps) {
+    h.push_back(g.horizontal_m);
+    v.push_back(std::fabs(g.vertical_m));
+    y.push_back(g.yaw_rad);
+    each.push_back({{"seed", g.seed}, {"object", g.object}, {"horizontal_m", g.horizontal_m},
+                    {"vertical_m", g.vertical_m}, {"yaw_rad", g.yaw_rad}});
+  }
+  auto summary = [](std::vector<double> x) {
+    const ErrorSummary s = summarize(std::move(x));
+    return nlohmann::json{{"count", s.count}, {"mean", s.mean}, {"median", s.median},
+                          {"p95", s.p95}, {"max", s.max}};
+  };
+  return {{"horizontal_m", summary(h)}, {"abs_vertical_m", summary(v)}, {"yaw_rad", summary(y)},
+          {"grasps", each}};
+}
+
+std::string grasp_alignment_summary(const std::vector<GraspAlignment>& grasps) {
+  std::vector<double> h, y;
+  for (const GraspAlignment& g : grasps) {
+    h.push_back(g.horizontal_m * 1e3);
+    y.push_back(g.yaw_rad * 180.0 / M_PI);
+  }
+  const ErrorSummary sh = summarize(h), sy = summarize(y);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "grasp alignment over %zu grasps: horizontal mean %.2f, median %.2f, p95 %.2f, "
+                "max %.2f mm; yaw mean %.2f, p95 %.2f, max %.2f deg",
+                sh.count, sh.mean, sh.median, sh.p95, sh.max, sy.mean, sy.p95, sy.max);
+  return buf;
+}
+
+struct ExpertPolicy::Episode {
+  const Scenario* scenario = nullptr;
+  std::uint64_t seed = 0;
+  int wrist = -1, scene = -1;  // camera indices
+  std::unique_ptr<perception::TagDetector> detector;
+  std::unique_ptr<control::PickPlaceSkill> skill;
+  std::vector<int> bin_of;
+  std::vector<vpHomogeneousMatrix> k_M_slot;  // place point of each object in its bin
+  std::vector<bool> handled;
+  std::vector<std::pair<perception::TagDetection, vpHomogeneousMatrix>> scene_tags;  // b_M_t
+  int target = -1;
+  bool object_over = false;
+  bool finished = false;
+  int attempts = 0;
+  Phase phase = Phase::kApproach;
+  std::optional<control::SkillCommand> last;
+  std::optional<vpHomogeneousMatrix> previous_target, previous_bin;
+  bool was_holding = false;
+  long ticks = 0;
+  std::vector<ServoTraceSample> trace;
+  bool plotted = false;
+};
+
+ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
+  control::validate(config_.skill);
+  config_.detector.validate();
+  if (config_.max_attempts < 1) {
+    throw std::invalid_argument("ExpertConfig::max_attempts = " +
+                                std::to_string(config_.max_attempts) +
+                                ". Violated constraint: max_attempts >= 1");
+  }
+  if (config_.scene_every < 1) {
+    throw std::invalid_argument("ExpertConfig::scene_every = " +
+                                std::to_string(config_.scene_every) +
+                                ". Violated constraint: scene_every >= 1");
+  }
+}
+
+ExpertPolicy::~ExpertPolicy() {
+  try {
+    flush_plot();
+  } catch (const std::exception& e) {
+    spdlog::warn("expert: {}", e.what());
+  }
+}
+
+void ExpertPolicy::flush_plot() {
+  if (!ep_ || ep_->plotted || plot_dir_.empty() || ep_->trace.empty()) return;
+  ep_->plotted = true;
+  char name[64];
+  std::snprintf(name, sizeof name, "episode_%06llu.png",
+                static_cast<unsigned long long>(ep_->seed));
+  write_servo_plot(plot_dir_ / name, ep_->trace,
+                   "expert, " + ep_->scenario->name + ", seed " + std::to_string(ep_->seed));
+}
+
+void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
+  flush_plot();
+  auto ep = std::make_unique<Episode>();
+  ep->scenario = &scenario;
+  ep->seed = seed;
+  for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
+    if (scenario.cameras[i].on_wrist && ep->wrist < 0) ep->wrist = static_cast<int>(i);
+    if (!scenario.cameras[i].on_wrist && ep->scene < 0) ep->scene = static_cast<int>(i);
+  }
+  if (ep->wrist < 0) {
+    throw std::invalid_argument("scenario '" + scenario.path +
+                                "': the expert needs a wrist camera (cameras[].mount: wrist)");
+  }
+  const sim::SimConfig& cell = scenario.sim;
+  for (std::size_t i = 0; i < cell.objects.size(); ++i) {
+    int bin = -1;
+    for (std::size_t b = 0; b < cell.bins.size() && bin < 0; ++b) {
+      const auto& cls = cell.bins[b].classes;
+      if (std::find(cls.begin(), cls.end(), cell.objects[i].class_name) != cls.end()) {
+        bin = static_cast<int>(b);
+      }
+    }
+    if (bin < 0) {
+      throw std::invalid_argument("scenario '" + scenario.path + "': no bin accepts objects[" +
+                                  std::to_string(i) + "] of class '" +
+                                  cell.objects[i].class_name + "'");
+    }
+    ep->bin_of.push_back(bin);
+  }
+  // Slots: the objects of one bin side by side along its y axis.
+  ep->k_M_slot.resize(cell.objects.size());
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) {
+    std::vector<std::size_t> mine;
+    for (std::size_t i = 0; i < cell.objects.size(); ++i) {
+      if (ep->bin_of[i] == static_cast<int>(b)) mine.push_back(i);
+    }
+    const double pitch = cell.bins[b].inner_size[1] / static_cast<double>(std::max<std::size_t>(mine.size(), 1));
+    for (std::size_t j = 0; j < mine.size(); ++j) {
+      const double y = (static_cast<double>(j) - 0.5 * static_cast<double>(mine.size() - 1)) * pitch;
+      ep->k_M_slot[mine[j]] = vpHomogeneousMatrix(0, y, 0, 0, 0, 0);
+    }
+  }
+  ep->handled.assign(cell.objects.size(), false);
+  perception::TagDetectorConfig d = config_.detector;
+  d.families.clear();
+  auto add = [&](const std::string& name) {
+    const perception::TagFamily f = perception::parse_tag_family(name);
+    if (std::find(d.families.begin(), d.families.end(), f) == d.families.end()) d.families.push_back(f);
+  };
+  for (const auto& o : cell.objects) add(o.tag.family);
+  for (const auto& b : cell.bins) add(b.tag.family);
+  if (d.families.empty()) d.families.push_back(perception::TagFamily::k36h11);
+  ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep_ = std::move(ep);
+}
+
+Action ExpertPolicy::act(const Observation& obs) {
+  Action action;
+  const sim::ArmInterface* arm = obs.arm;
+  if (arm != nullptr) action.qdot = vpColVector(static_cast<unsigned int>(arm->dof()), 0.0);
+  if (!ep_ || arm == nullptr || obs.truth == nullptr || obs.cameras == nullptr) return action;
+  Episode& ep = *ep_;
+  const GroundTruth& truth = *obs.truth;
+  const std::size_t n = truth.objects.size();
+  if (ep.handled.size() != n || ep.bin_of.size() != n) return action;  // not this scenario
+  try {
+    auto placed = [&](std::size_t i) {
+      const sim::BinConfig& bin = truth.bins.at(static_cast<std::size_t>(ep.bin_of[i])).config;
+      const vpHomogeneousMatrix k_M_o = bin.w_M_k.inverse() * truth.objects[i].w_M_o;
+      return std::fabs(k_M_o[0][3]) < 0.5 * bin.inner_size[0] &&
+             std::fabs(k_M_o[1][3]) < 0.5 * bin.inner_size[1] &&
+             k_M_o[2][3] < bin.wall_height + 0.1 && truth.grasped != static_cast<int>(i);
+    };
+    const double period = 1.0 / ep.scenario->control_rate;
+    const vpHomogeneousMatrix e_M_c = arm->e_M_c();
+
+    // Fixed scene camera: rough tag poses in the arm base, kept when a tag is hidden.
+    if (ep.scene >= 0 && ep.ticks % config_.scene_every == 0 &&
+        static_cast<std::size_t>(ep.scene) < obs.images.size() && !obs.images[ep.scene].empty()) {
+      const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
+      for (const perception::TagDetection& d : ep.detector->detect(to_grey(obs.images[ep.scene]))) {
+        double size = 0;
+        for (const auto& o : truth.objects) size = same_tag(d, o.config.tag) ? o.config.tag.size : size;
+        for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
+        if (size <= 0) continue;
+        try {
+          const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);
+          const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * obs.w_M_c[ep.scene] * pose.c_M_t;
+          auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) {
+            return e.first.family == d.family && e.first.id == d.id;
+          });
+          if (it != ep.scene_tags.end()) it->second = b_M_t; else ep.scene_tags.emplace_back(d, b_M_t);
+        } catch (const std::exception&) {
+        }
+      }
+    }
+    ++ep.ticks;
+
+    // Phase (ground truth: held, dropped, placed) and the next object.
+    const bool held = ep.target >= 0 && truth.grasped == ep.target;
+    if (!ep.finished && ep.target >= 0 && ep.last) {
+      auto retry = [&](Phase from) {
+        if (++ep.attempts >= config_.max_attempts) {
+          ep.object_over = true;
+          spdlog::debug("expert: giving up {}", truth.objects[static_cast<std::size_t>(ep.target)].name);
+          return ep.phase;
+        }
+        ep.skill->reset();
+        return from;
+      };
+      const control::SkillCommand& last = *ep.last;
+      if (last.status == SkillStatus::kFailed) {
+        spdlog::debug("expert: {} failed ({}), attempt {}", control::phase_name(ep.phase),
+                      control::failure_name(last.failure), ep.attempts + 1);
+        ep.phase = retry(held ? Phase::kLift : Phase::kApproach);
+      } else if (!held && (ep.phase == Phase::kLift || ep.phase == Phase::kTransport ||
+                           ep.phase == Phase::kPlace)) {
+        ep.phase = placed(static_cast<std::size_t>(ep.target)) ? Phase::kRetreat : retry(Phase::kApproach);
+      } else if (last.status == SkillStatus::kPhaseDone) {
+        if (ep.phase == Phase::kRetreat) {
+          ep.object_over = true;
+        } else {
+          ep.phase = *control::next_phase(ep.phase);
+        }
+      }
+    }
+    if (!ep.finished && (ep.target < 0 || ep.object_over)) {
+      if (ep.target >= 0) ep.handled[static_cast<std::size_t>(ep.target)] = true;
+      ep.object_over = false;
+      ep.target = -1;
+      for (std::size_t i = 0; i < n && ep.target < 0; ++i) {
+        if (!ep.handled[i] && !placed(i)) ep.target = static_cast<int>(i);
+      }
+      if (ep.target < 0) {
+        ep.finished = true;
+      } else {
+        const sim::ObjectConfig& o = truth.objects[static_cast<std::size_t>(ep.target)].config;
+        const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
+        control::SkillConfig sc = config_.skill;
+        sc.servo.period = period;
+        sc.servo.tag_size = o.tag.size;
+        sc.bin_tag_size = bin.tag.size;
+        ep.skill = std::make_unique<control::PickPlaceSkill>(
+            sc, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
+        control::SkillTask task;
+        task.grasp_height = -sim::half_height(o);  // pads around the middle (class data)
+        task.tag_M_place = k_M_bin_tag(bin).inverse() * ep.k_M_slot[static_cast<std::size_t>(ep.target)];
+        task.tag_M_place[2][3] = 0.0;
+        ep.skill->set_task(task);
+        ep.phase = Phase::kApproach;
+        ep.attempts = 0;
+        ep.last.reset();
+        ep.previous_target.reset();
+        ep.previous_bin.reset();
+      }
+    }
+    if (ep.finished) {
+      action.done = true;
+      action.phase = std::string(control::phase_name(Phase::kRetreat));
+      action.gripper = config_.skill.gripper_open;
+      flush_plot();
+      return action;
+    }
+
+    // Perception on the wrist image.
+    const auto t = static_cast<std::size_t>(ep.target);
+    const sim::ObjectConfig& o = truth.objects[t].config;
+    const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[t])].config;
+    control::SkillObservation so;
+    if (static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty()) {
+      const ScenarioCamera& wrist = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
+      const std::vector<perception::TagDetection> tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
+      auto view = [&](const sim::TagConfig& tag, std::optional<vpHomogeneousMatrix>& previous,
+                      control::TagView& out) {
+        for (const perception::TagDetection& d : tags) {
+          if (!same_tag(d, tag)) continue;
+          try {
+            const perception::TagPose pose = perception::estimate_tag_pose(
+                d.corners, wrist.view.cam, tag.size, previous ? &*previous : nullptr);
+            out.visible = true;
+            out.corners_px = d.corners;
+            out.c_M_t = pose.c_M_t;
+            previous = pose.c_M_t;
+          } catch (const std::exception&) {
+          }
+          return;
+        }
+        previous.reset();
+      };
+      view(o.tag, ep.previous_target, so.target);
+      view(bin.tag, ep.previous_bin, so.bin);
+    }
+    auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
+      for (const auto& [d, b_M_t] : ep.scene_tags) {
+        if (same_tag(d, tag)) return b_M_t;
+      }
+      return std::nullopt;
+    };
+    if (!held) so.b_M_target = scene_pose(o.tag);
+    so.b_M_bin = scene_pose(bin.tag);
+    so.gripper_opening = arm->gripper_opening();
+    so.holding = arm->holding();
+    so.q = arm->q();
+    so.qdot = arm->qdot();
+    so.q_min = arm->limits().q_min;
+    so.q_max = arm->limits().q_max;
+    so.e_J_e = arm->e_J_e();
+    so.b_M_e = arm->b_M_e();
+
+    const control::SkillCommand cmd = ep.skill->tick(so, ep.phase);
+    ep.last = cmd;
+    action.qdot = cmd.qdot;
+    action.gripper = cmd.gripper;
+    action.phase = std::string(control::phase_name(cmd.phase));
+    action.target_object = truth.objects[t].name;
+    ep.trace.push_back({obs.t, cmd.phase, cmd.servoing, cmd.servo.feature_error,
+                        cmd.servo.position_error, cmd.servo.rotation_error});
+
+    // Grasp alignment (ground truth) when the grasp closes on the target.
+    const bool holding_target = truth.grasped == ep.target;
+    if (holding_target && !ep.was_holding) {
+      const vpHomogeneousMatrix w_M_tcp = truth.w_M_b * so.b_M_e * truth.e_M_tcp;
+      const vpHomogeneousMatrix& w_M_o = truth.objects[t].w_M_o;
+      GraspAlignment g;
+      g.seed = ep.seed;
+      g.object = truth.objects[t].name;
+      g.horizontal_m = std::hypot(w_M_o[0][3] - w_M_tcp[0][3], w_M_o[1][3] - w_M_tcp[1][3]);
+      g.vertical_m = w_M_o[2][3] - w_M_tcp[2][3];
+      g.yaw_rad = std::fabs(wrap_half_turn(std::atan2(w_M_tcp[1][0], w_M_tcp[0][0]) -
+                                           std::atan2(w_M_o[1][0], w_M_o[0][0])));
+      alignments_.push_back(g);
+    }
+    ep.was_holding = holding_target;
+  } catch (const std::exception& e) {
+    spdlog::warn("expert: tick failed, holding still: {}", e.what());
+    action.qdot = 0;
+  }
+  return action;
+}
+
+}  // namespace vbc::app
