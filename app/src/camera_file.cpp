@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <spdlog/spdlog.h>
+#include <visp3/core/vpException.h>
 #include <visp3/core/vpXmlParserCamera.h>
 #include <yaml-cpp/yaml.h>
 
@@ -18,6 +19,23 @@ namespace vbc::app {
 namespace fs = std::filesystem;
 
 namespace {
+
+// ViSP itself throws on a zero focal length, in words that name no file: check first.
+void check_intrinsics(double px, double py, double u0, double v0, const std::string& source) {
+  const std::pair<const char*, double> values[] = {{"px", px}, {"py", py}, {"u0", u0}, {"v0", v0}};
+  for (const auto& [name, v] : values) {
+    if (!std::isfinite(v)) {
+      throw std::invalid_argument(source + ": impossible camera: " + name + " is not a finite number");
+    }
+  }
+  for (const auto& [name, v] : {values[0], values[1]}) {
+    if (!(v > 0)) {
+      std::ostringstream msg;
+      msg << source << ": impossible camera: " << name << " (must be > 0) = " << v;
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
 
 std::vector<double> matrix_data(const YAML::Node& node, const std::string& field, std::size_t n,
                                 const fs::path& path) {
@@ -71,9 +89,11 @@ CameraFile load_xml(const fs::path& path) {
                            vpCameraParameters::perspectiveProjWithoutDistortion}) {
     vpCameraParameters cam;
     int status = vpXmlParserCamera::SEQUENCE_ERROR;
-    {
+    try {
       SilenceStdout quiet;
       status = parser.parse(cam, path.string(), camera_name, model);
+    } catch (const vpException& e) {
+      throw std::invalid_argument(path.string() + ": impossible camera: " + e.getStringMessage());
     }
     if (status == vpXmlParserCamera::SEQUENCE_OK) {
       out.cam = cam;
@@ -115,6 +135,7 @@ CameraFile load_yaml(const fs::path& path) {
                                 root["distortion_model"].as<std::string>() +
                                 "' is not supported (plumb_bob only)");
   }
+  check_intrinsics(k[0], k[4], k[2], k[5], path.string());
   if (d[0] == 0.0) {
     out.cam.initPersProjWithoutDistortion(k[0], k[4], k[2], k[5]);
   } else {
@@ -176,6 +197,7 @@ vpCameraParameters parse_intrinsics(const std::string& text) {
     }
   }
   if (v.size() != 4) throw std::invalid_argument("--intrinsics '" + text + "': expected px,py,u0,v0");
+  check_intrinsics(v[0], v[1], v[2], v[3], "--intrinsics");
   CameraFile c;
   c.cam.initPersProjWithoutDistortion(v[0], v[1], v[2], v[3]);
   check_camera(c, "--intrinsics");
