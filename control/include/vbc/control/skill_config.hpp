@@ -37,14 +37,14 @@ struct SkillConfig {
 
   /// Phase completion: approach within a coarse pose tolerance, the other servo phases within
   /// position_tolerance / rotation_tolerance of their goal.
-  double approach_position_tolerance = 0.015;               ///< [m]
+  double approach_position_tolerance = 0.03;                ///< [m]
   double approach_rotation_tolerance = 5 * 3.14159265358979323846 / 180.0;  ///< [rad]
   double position_tolerance = 0.002;                         ///< [m]
   double rotation_tolerance = 1 * 3.14159265358979323846 / 180.0;  ///< [rad]
 
   /// Straight moves (descend, lift, place, retreat): TCP speed [m/s], the proportional gain
   /// that slows it near the end [1/s], and the distance at which a move is done [m].
-  double move_speed = 0.12;
+  double move_speed = 0.2;
   double move_gain = 2.0;
   double move_tolerance = 0.002;
 
