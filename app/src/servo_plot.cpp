@@ -105,6 +105,8 @@ cv::Mat draw_servo_plot(const std::vector<ServoTraceSample>& trace, const std::s
 void write_servo_plot(const std::filesystem::path& png, const std::vector<ServoTraceSample>& trace,
                       const std::string& title) {
   const cv::Mat img = draw_servo_plot(trace, title);
+  std::error_code ec;
+  if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path(), ec);
   const std::filesystem::path tmp = temporary_sibling(png);
   bool ok = false;
   try {
