@@ -89,7 +89,7 @@ lighting:                               # renderer defaults (randomisation may o
   ambient: 0.4
   diffuse: 0.6
   background: [0.80, 0.84, 0.90]
-  samples: 4
+  samples: 1                            # MSAA samples; 4 looks better, costs 2.3x on llvmpipe
 
 physics:
   integrator_accuracy: 1.0e-4           # Runge-Kutta-Merson

@@ -1,7 +1,7 @@
 // sim: simulated seconds per wall second (physics alone; physics + rendering the scene camera
 // at 640x480 every 1/30 s) and render time per frame, on the sort3 scene with its objects
 // resting on the table. Side by side: resting objects asleep (the default) vs awake (the raw
-// compliant contact), and MSAA 4x vs 1x.
+// compliant contact), and MSAA 4x vs 1x (the default).
 
 #include <benchmark/benchmark.h>
 
@@ -49,6 +49,9 @@ void BM_Physics_ObjectsAsleep(benchmark::State& s) { run_physics(s, true, false,
 void BM_Physics_ObjectsAwake(benchmark::State& s) { run_physics(s, false, false, 4); }
 void BM_PhysicsAndRender640x480_ObjectsAsleep(benchmark::State& s) { run_physics(s, true, true, 4); }
 void BM_PhysicsAndRender640x480_ObjectsAwake(benchmark::State& s) { run_physics(s, false, true, 4); }
+void BM_PhysicsAndRender640x480_ObjectsAsleep_NoMSAA(benchmark::State& s) {
+  run_physics(s, true, true, 1);
+}
 
 void run_render(benchmark::State& state, int samples) {
   sim::World world(app::sample_episode(sort3(), 0));
@@ -72,12 +75,22 @@ void BM_Visuals_Collect(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Physics_ObjectsAsleep)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK(BM_Physics_ObjectsAwake)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK(BM_PhysicsAndRender640x480_ObjectsAsleep)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK(BM_PhysicsAndRender640x480_ObjectsAwake)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK(BM_Render640x480_MSAA4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_Render640x480_NoMSAA)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_Visuals_Collect)->Unit(benchmark::kMicrosecond);
+// Process CPU time: llvmpipe renders on its own threads, which a thread clock would miss. The
+// rates (sim_s_per_wall_s, frames_per_s) are per second of that CPU time: on a loaded machine
+// they estimate what an idle one gives; "Time" is the wall clock of the run.
+BENCHMARK(BM_Physics_ObjectsAsleep)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_Physics_ObjectsAwake)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_PhysicsAndRender640x480_ObjectsAsleep)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_PhysicsAndRender640x480_ObjectsAwake)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_PhysicsAndRender640x480_ObjectsAsleep_NoMSAA)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Render640x480_MSAA4)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_Render640x480_NoMSAA)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_Visuals_Collect)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 BENCHMARK_MAIN();

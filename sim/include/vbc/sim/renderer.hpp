@@ -28,7 +28,9 @@ struct RenderConfig {
   Rgb background = {0.80, 0.84, 0.90};
   double noise_sigma = 0.0;  ///< std. dev. of additive Gaussian pixel noise, in grey levels
   std::uint64_t noise_seed = 1;  ///< seed of the noise sequence (deterministic per seed)
-  int samples = 4;           ///< multisample anti-aliasing samples (1 = off)
+  /// Multisample anti-aliasing samples (1 = off). Off by default: 4x costs 2.3x the render
+  /// time on llvmpipe (BENCHMARKS.md), which a GPU would not notice.
+  int samples = 1;
   double near_clip = 0.01;   ///< [m]
   double far_clip = 10.0;    ///< [m]
 
