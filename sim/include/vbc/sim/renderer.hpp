@@ -31,7 +31,9 @@ struct RenderConfig {
   /// Multisample anti-aliasing samples (1 = off). Off by default: 4x costs 2.3x the render
   /// time on llvmpipe (BENCHMARKS.md), which a GPU would not notice.
   int samples = 1;
-  double near_clip = 0.01;   ///< [m]
+  /// Near plane [m]. 3 cm keeps the wrist camera's own housing (its link's visual, which
+  /// surrounds the camera origin) out of its image; nothing it must see is nearer.
+  double near_clip = 0.03;
   double far_clip = 10.0;    ///< [m]
 
   /// @throws std::invalid_argument "RenderConfig::ambient = -1. Violated constraint: ..."
