@@ -14,6 +14,7 @@
 
 #include "tag_render.hpp"
 #include "vbc/perception/tag_pose.hpp"
+#include "tag_projection.hpp"
 #include "visp_dataset.hpp"
 
 namespace vbc::perception {
@@ -31,18 +32,7 @@ std::string validate_message(const TagDetectorConfig& config) {
   return "";
 }
 
-// Projection of the tag's 3-D corners: the exact corners in ViSP's pixel convention.
-std::array<vpImagePoint, 4> project_corners(const vpHomogeneousMatrix& c_M_t, double size,
-                                            const vpCameraParameters& cam) {
-  std::array<vpImagePoint, 4> out;
-  const auto points = tag_corner_points(size);
-  for (std::size_t k = 0; k < 4; ++k) {
-    vpPoint p = points[k];
-    p.project(c_M_t);
-    vpMeterPixelConversion::convertPoint(cam, p.get_x(), p.get_y(), out[k]);
-  }
-  return out;
-}
+using internal::project_corners;
 
 TEST(TagDetectorConfig, DefaultsAreValid) { EXPECT_NO_THROW(TagDetectorConfig{}.validate()); }
 

@@ -1,5 +1,7 @@
 #include "vbc/perception/tag_pose.hpp"
 
+#include "tag_projection.hpp"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -13,17 +15,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::array<vpImagePoint, 4> project_corners(const vpHomogeneousMatrix& c_M_t, double size,
-                                            const vpCameraParameters& cam) {
-  std::array<vpImagePoint, 4> out;
-  const auto points = tag_corner_points(size);
-  for (std::size_t k = 0; k < 4; ++k) {
-    vpPoint p = points[k];
-    p.project(c_M_t);
-    vpMeterPixelConversion::convertPoint(cam, p.get_x(), p.get_y(), out[k]);
-  }
-  return out;
-}
+using internal::project_corners;
 
 double translation_error(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) {
   return (a.getTranslationVector() - b.getTranslationVector()).frobeniusNorm();

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+
+#include "../support/look_at.hpp"
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/core/vpThetaUVector.h>
@@ -16,21 +18,7 @@
 namespace vbc::sim {
 namespace {
 
-vpHomogeneousMatrix look_at(const vpColVector& eye, const vpColVector& target) {
-  vpColVector z = target - eye;
-  z.normalize();
-  vpColVector x = vpColVector::crossProd(z, vpColVector({0, 0, 1}));
-  x.normalize();
-  const vpColVector y = vpColVector::crossProd(z, x);
-  vpHomogeneousMatrix M;
-  for (unsigned r = 0; r < 3; ++r) {
-    M[r][0] = x[r];
-    M[r][1] = y[r];
-    M[r][2] = z[r];
-    M[r][3] = eye[r];
-  }
-  return M;
-}
+using test::look_at;
 
 SimConfig scene() {
   SimConfig c;

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+
+#include "../support/look_at.hpp"
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpMeterPixelConversion.h>
 
@@ -22,22 +24,7 @@ std::unique_ptr<Renderer> make_renderer(RenderConfig c = {}) {
   }
 }
 
-// Camera at `eye` looking at `target`, image y pointing down the world z (ViSP frame).
-vpHomogeneousMatrix look_at(const vpColVector& eye, const vpColVector& target) {
-  vpColVector z = target - eye;
-  z.normalize();
-  vpColVector x = vpColVector::crossProd(z, vpColVector({0, 0, 1}));
-  x.normalize();
-  const vpColVector y = vpColVector::crossProd(z, x);
-  vpHomogeneousMatrix M;
-  for (unsigned r = 0; r < 3; ++r) {
-    M[r][0] = x[r];
-    M[r][1] = y[r];
-    M[r][2] = z[r];
-    M[r][3] = eye[r];
-  }
-  return M;
-}
+using test::look_at;
 
 #define REQUIRE_RENDERER(r)                                       \
   if (!(r)) GTEST_SKIP() << "no EGL/OpenGL 3.3 offscreen context"
