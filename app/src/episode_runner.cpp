@@ -184,20 +184,21 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
   EpisodeResult result;
   result.seed = seed;
   bool done = false;
+  long tick = 0;
   while (world.time() - t0 < sc.time_limit - 1e-9) {
     obs.t = world.time() - t0;
     obs.w_M_c.clear();
     for (const ScenarioCamera& c : sc.cameras) {
       obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
     }
-    obs.images.clear();
+    obs.images.assign(sc.cameras.size(), cv::Mat());
     if (render) {
       const std::vector<sim::Visual> visuals = world.visuals();
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
-        if (!policy.uses_images() && int(i) != m.scene_camera) continue;
+        const bool recorded = (record || want_video) && int(i) == m.scene_camera;
+        if (!recorded && !policy.wants_image(i, tick)) continue;
         sim::CameraView view = sc.cameras[i].view;
         view.w_M_c = obs.w_M_c[i];
-        obs.images.resize(sc.cameras.size());
         obs.images[i] = m.renderer->render(visuals, view);
       }
     }
@@ -209,6 +210,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
       obs.truth = nullptr;
     }
     const Action action = policy.act(obs);
+    ++tick;
     if (render && m.scene_camera >= 0) {
       const cv::Mat& frame = obs.images[m.scene_camera];
       if (want_video) {

@@ -194,6 +194,12 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   ep_ = std::move(ep);
 }
 
+bool ExpertPolicy::wants_image(std::size_t camera, long tick) const {
+  if (!ep_) return true;
+  if (static_cast<int>(camera) == ep_->wrist) return true;
+  return static_cast<int>(camera) == ep_->scene && tick % config_.scene_every == 0;
+}
+
 Action ExpertPolicy::act(const Observation& obs) {
   Action action;
   const sim::ArmInterface* arm = obs.arm;
@@ -284,6 +290,7 @@ Action ExpertPolicy::act(const Observation& obs) {
             sc, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
         control::SkillTask task;
         task.grasp_height = -sim::half_height(o);  // pads around the middle (class data)
+        task.grasp_yaw = sim::grasp_yaw(o);         // across the narrow side (class data)
         task.tag_M_place = k_M_bin_tag(bin).inverse() * ep.k_M_slot[static_cast<std::size_t>(ep.target)];
         task.tag_M_place[2][3] = 0.0;
         ep.skill->set_task(task);
@@ -367,7 +374,7 @@ Action ExpertPolicy::act(const Observation& obs) {
       g.horizontal_m = std::hypot(w_M_o[0][3] - w_M_tcp[0][3], w_M_o[1][3] - w_M_tcp[1][3]);
       g.vertical_m = w_M_o[2][3] - w_M_tcp[2][3];
       g.yaw_rad = std::fabs(wrap_half_turn(std::atan2(w_M_tcp[1][0], w_M_tcp[0][0]) -
-                                           std::atan2(w_M_o[1][0], w_M_o[0][0])));
+                                           std::atan2(w_M_o[1][0], w_M_o[0][0]) - sim::grasp_yaw(o)));
       alignments_.push_back(g);
     }
     ep.was_holding = holding_target;

@@ -54,10 +54,10 @@ objects:                                # pose: [x, y, yaw], or region: {x, y, y
   - name: green_pen
     class: pen
     shape: pen
-    size: [0.11, 0.018]                 # pen: length, diameter (lies along its x)
+    size: [0.12, 0.034]                 # pen (a marker): length, diameter (lies along its x)
     mass: 0.03
     color: [0.20, 0.65, 0.30]
-    tag: {family: tag36h11, id: 3, size: 0.016}
+    tag: {family: tag36h11, id: 3, size: 0.03}   # smaller is not decoded by the scene camera
     region: {x: [0.34, 0.46], y: [0.13, 0.22], yaw: [-0.8, 0.8]}
 
 bins:                                   # pose: [x, y, yaw] of the bin centre

@@ -1,6 +1,7 @@
 #include "vbc/control/pick_place_skill.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -78,6 +79,9 @@ void PickPlaceSkill::set_task(const SkillTask& task) {
         << config_.pre_grasp_height << ")";
     throw std::invalid_argument(msg.str());
   }
+  if (!std::isfinite(task.grasp_yaw)) {
+    throw std::invalid_argument("SkillTask::grasp_yaw is not finite");
+  }
   if (!finite(task.tag_M_place) || !task.tag_M_place.isAnHomogeneousMatrix(1e-6)) {
     throw std::invalid_argument("SkillTask::tag_M_place is not a finite rigid transformation");
   }
@@ -110,26 +114,64 @@ vpHomogeneousMatrix PickPlaceSkill::transport_point() const {
   return t_M_p;
 }
 
-double PickPlaceSkill::transport_yaw() const {
-  // Score: how far toward the image border the bin tag's corners fall, relative to the
-  // principal point (the image taken as 2 u0 x 2 v0); the lowest wins.
+double PickPlaceSkill::transport_yaw(const SkillObservation* obs) const {
+  // Visibility score: how far toward the image border the bin tag's corners fall, relative
+  // to the principal point (the image taken as 2 u0 x 2 v0); lower is better.
   const vpCameraParameters& cam = bin_servo_.camera();
   const double h = bin_servo_.config().tag_size / 2;
-  double best_yaw = 0.0, best = HUGE_VAL;
-  for (int i = 0; i < 72; ++i) {
-    const double yaw = i * M_PI / 36;
+  constexpr int kCandidates = 72;
+  std::array<double, kCandidates> score{};
+  double best = HUGE_VAL;
+  for (int i = 0; i < kCandidates; ++i) {
+    const double yaw = i * 2 * M_PI / kCandidates;
     const vpHomogeneousMatrix c_M_t =
         desired_tag_pose(config_.transport_height, transport_point(), yaw);
-    double score = 0;
+    double s = 0;
     for (vpPoint p : {vpPoint(-h, -h, 0), vpPoint(h, -h, 0), vpPoint(h, h, 0), vpPoint(-h, h, 0)}) {
       p.track(c_M_t);
-      if (p.get_Z() <= config_.servo.min_depth) score = HUGE_VAL;
+      if (p.get_Z() <= config_.servo.min_depth) s = HUGE_VAL;
       const double du = std::fabs(p.get_x() * cam.get_px()) / cam.get_u0();
       const double dv = std::fabs(p.get_y() * cam.get_py()) / cam.get_v0();
-      score = std::max(score, std::max(du, dv));
+      s = std::max(s, std::max(du, dv));
     }
-    if (score < best - 1e-12) {
-      best = score;
+    score[static_cast<std::size_t>(i)] = s;
+    best = std::min(best, s);
+  }
+  // Among the yaws that keep the tag about as well in view, the one that turns the tool least
+  // about its approach axis, keeping the last joint (which turns the tool about that axis)
+  // away from its limits: the servo takes the short way round, so choosing the yaw for view
+  // alone lets that joint drift one transport after another until it sits on its limit.
+  std::optional<vpHomogeneousMatrix> b_M_k;
+  if (obs != nullptr) {
+    b_M_k = obs->b_M_bin ? obs->b_M_bin : b_M_bin_seen_;
+    if (b_M_k && (!finite(*b_M_k) || !b_M_k->isAnHomogeneousMatrix(1e-6) ||
+                  !valid_arm_input(*obs))) {
+      b_M_k.reset();
+    }
+  }
+  double best_yaw = 0.0, best_cost = HUGE_VAL;
+  for (int i = 0; i < kCandidates; ++i) {
+    const double s = score[static_cast<std::size_t>(i)];
+    // within the slack of the best, and inside 90 % of the half image unless the best is not
+    if (!(s <= best + config_.transport_view_slack) || (s > 0.9 && s > best)) continue;
+    const double yaw = i * 2 * M_PI / kCandidates;
+    double cost = s;  // without the arm's state: the best view
+    if (b_M_k) {
+      const vpHomogeneousMatrix b_M_goal =
+          *b_M_k * desired_tag_pose(config_.transport_height, transport_point(), yaw).inverse() *
+          g_M_c_.inverse();
+      const vpHomogeneousMatrix g_M_goal = (obs->b_M_e * e_M_g_).inverse() * b_M_goal;
+      const double turn = std::atan2(g_M_goal[1][0], g_M_goal[0][0]);  // about the approach axis
+      cost = std::fabs(turn);
+      const unsigned int last = obs->q.size() - 1;
+      if (obs->q.size() > 0 && obs->q_min.size() == obs->q.size()) {
+        const double q_end = obs->q[last] + turn;
+        const double margin = config_.transport_joint_margin;
+        if (q_end < obs->q_min[last] + margin || q_end > obs->q_max[last] - margin) cost += 10;
+      }
+    }
+    if (cost < best_cost - 1e-12) {
+      best_cost = cost;
       best_yaw = yaw;
     }
   }
@@ -175,9 +217,10 @@ void PickPlaceSkill::enter(Phase phase, const SkillObservation& obs) {
     default: return;
   }
   const bool to_bin = phase == Phase::kTransport;
-  if (to_bin) transport_yaw_ = transport_yaw();
+  if (to_bin) transport_yaw_ = transport_yaw(&obs);
   const vpHomogeneousMatrix target =
-      to_bin ? desired_tag_pose(height, transport_point(), transport_yaw_) : desired_tag_pose(height);
+      to_bin ? desired_tag_pose(height, transport_point(), transport_yaw_)
+             : desired_tag_pose(height, vpHomogeneousMatrix(), task_.grasp_yaw);
   if (servo.set_target(target) != ServoStatus::kRunning) {
     failed_ = true;
     failure_ = SkillFailure::kInvalidTarget;
@@ -222,8 +265,10 @@ void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo
         b_M_g_goal_ = *b_M_t * desired_tag_pose(h, transport_point(), transport_yaw_).inverse() * c_M_g;
       } else {
         // a square tag: the goal turned by pi about the tag normal is as good, take the closer
-        const vpHomogeneousMatrix a = *b_M_t * desired_tag_pose(h).inverse() * c_M_g;
-        const vpHomogeneousMatrix b = *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), M_PI).inverse() * c_M_g;
+        const vpHomogeneousMatrix a =
+            *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), task_.grasp_yaw).inverse() * c_M_g;
+        const vpHomogeneousMatrix b =
+            *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), task_.grasp_yaw + M_PI).inverse() * c_M_g;
         b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
       }
       if (straight_move(obs, out) && out.move_remaining > config_.move_tolerance) {

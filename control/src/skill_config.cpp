@@ -28,6 +28,10 @@ void validate(const SkillConfig& c) {
   require(std::isfinite(c.transport_height), "transport_height", c.transport_height, "finite");
   require(c.transport_fraction >= 0 && c.transport_fraction <= 1, "transport_fraction",
           c.transport_fraction, "0 <= transport_fraction <= 1");
+  require(c.transport_view_slack >= 0, "transport_view_slack", c.transport_view_slack,
+          "transport_view_slack >= 0");
+  require(c.transport_joint_margin >= 0, "transport_joint_margin", c.transport_joint_margin,
+          "transport_joint_margin >= 0");
   require(c.place_drop >= 0, "place_drop", c.place_drop, "place_drop >= 0");
   require(c.lift_height >= 0, "lift_height", c.lift_height, "lift_height >= 0");
   require(c.retreat_height >= 0, "retreat_height", c.retreat_height, "retreat_height >= 0");

@@ -85,6 +85,14 @@ double half_height(const ObjectConfig& o) {
   return 0;
 }
 
+double grasp_yaw(const ObjectConfig& o) {
+  switch (o.shape) {
+    case ObjectShape::kBox: return o.size[1] < o.size[0] ? M_PI / 2 : 0.0;
+    case ObjectShape::kPen: return M_PI / 2;  // lies along its x
+    default: return 0.0;
+  }
+}
+
 vpHomogeneousMatrix rest_pose(const ObjectConfig& o, double x, double y, double yaw) {
   return vpHomogeneousMatrix(vpTranslationVector(x, y, half_height(o)),
                              vpRotationMatrix(vpRxyzVector(0, 0, yaw)));

@@ -45,7 +45,8 @@ struct Observation {
   double t = 0;                         ///< simulated time since the episode start [s]
   const sim::ArmInterface* arm = nullptr;  ///< joint state, kinematics (read only here)
   /// Rendered images (BGR, CV_8UC3), one per scenario camera, in the scenario's order;
-  /// empty unless the policy uses images. cameras[i] gives their intrinsics and pose.
+  /// an empty Mat for a camera not rendered this tick (Policy::wants_image). cameras[i] gives
+  /// their intrinsics and pose.
   std::vector<cv::Mat> images;
   const std::vector<ScenarioCamera>* cameras = nullptr;
   std::vector<vpHomogeneousMatrix> w_M_c;  ///< pose of each camera now (wrist ones move)
@@ -69,8 +70,17 @@ class Policy {
   virtual std::string name() const = 0;
   /// True if the policy needs GroundTruth (the scripted expert); false for image policies.
   virtual bool uses_ground_truth() const = 0;
-  /// True if the policy needs the rendered images each tick.
+  /// True if the policy needs rendered images.
   virtual bool uses_images() const = 0;
+  /// Whether the policy looks at camera `camera` (index into the scenario's cameras) on tick
+  /// `tick` (0 for the first act() of an episode). Rendering is most of an episode's cost, so
+  /// the runner renders only these (and the scene camera when recording). Default: every
+  /// camera on every tick if uses_images().
+  virtual bool wants_image(std::size_t camera, long tick) const {
+    (void)camera;
+    (void)tick;
+    return uses_images();
+  }
   /// Called at the start of each episode.
   virtual void reset(const Scenario& scenario, std::uint64_t seed) = 0;
   virtual Action act(const Observation& obs) = 0;

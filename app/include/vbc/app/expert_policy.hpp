@@ -57,6 +57,8 @@ class ExpertPolicy : public Policy {
   std::string name() const override { return "expert"; }
   bool uses_ground_truth() const override { return true; }
   bool uses_images() const override { return true; }
+  /// The wrist camera every tick, the scene camera every scene_every ticks.
+  bool wants_image(std::size_t camera, long tick) const override;
   /// @throws std::invalid_argument for an invalid config, a scenario without a wrist camera,
   /// an object no bin accepts or an unknown tag family.
   void reset(const Scenario& scenario, std::uint64_t seed) override;

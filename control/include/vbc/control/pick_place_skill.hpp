@@ -98,6 +98,10 @@ struct SkillTask {
   /// TCP height above the object's tag at grasp [m] (the tag is on the top face: minus half the
   /// object's height puts the pads around its middle). Must be below the pre-grasp height.
   double grasp_height = -0.02;
+  /// Yaw of the TCP about the tag's z at approach, pre-grasp and grasp [rad]: 0 puts TCP x,
+  /// the axis along which the pads close, along the tag's x (the servo may turn it by pi).
+  /// Per class: across an elongated object's narrow side.
+  double grasp_yaw = 0.0;
   /// Pose, in the bin tag's frame, of the point above which the object is placed (the bin's
   /// centre at tag level, z along the tag's z). Identity: the tag itself.
   vpHomogeneousMatrix tag_M_place;
@@ -109,7 +113,8 @@ class PickPlaceSkill {
   /// @param config validated here (throws std::invalid_argument)
   /// @param cam wrist camera intrinsics
   /// @param e_M_c wrist camera pose in the flange frame
-  /// @param e_M_g gripper TCP pose in the flange frame (z = approach axis, pads along y)
+  /// @param e_M_g gripper TCP pose in the flange frame (z = approach axis, the pads
+  ///        close along x)
   PickPlaceSkill(const SkillConfig& config, const vpCameraParameters& cam,
                  const vpHomogeneousMatrix& e_M_c, const vpHomogeneousMatrix& e_M_g);
   PickPlaceSkill(const PickPlaceSkill&) = delete;
@@ -136,11 +141,15 @@ class PickPlaceSkill {
                                        const vpHomogeneousMatrix& t_M_p = vpHomogeneousMatrix(),
                                        double yaw = 0.0) const;
 
-  /// The yaw of the place pose for transport: the object's yaw in the bin is free, so the TCP
-  /// is turned about the place point until the bin tag's corners fall farthest from the image
-  /// border, the image taken as 2 u0 x 2 v0 (the wrist camera is off the approach axis; with
-  /// the place point beside the tag a bad yaw puts the tag out of view).
-  double transport_yaw() const;
+  /// The yaw of the place pose for transport. The object's yaw in the bin is free, but the
+  /// wrist camera is off the approach axis: with the place point beside the tag a bad yaw puts
+  /// the tag out of view. Candidates are those whose bin-tag corners fall within
+  /// transport_view_slack of the best distance from the image border (the image taken as
+  /// 2 u0 x 2 v0). Given an observation with the bin tag's pose (its estimate or the skill's
+  /// last sighting) and the arm state, the candidate that turns the TCP least about its
+  /// approach axis wins, rejecting those that would take the last joint (taken to turn the
+  /// tool about that axis) within transport_joint_margin of its limits; otherwise the best view.
+  double transport_yaw(const SkillObservation* obs = nullptr) const;
 
   const SkillConfig& config() const { return config_; }
   /// The servo on the object tags, and the one on the bin tags.

@@ -30,6 +30,10 @@ struct SkillConfig {
   /// (SkillTask::tag_M_place), so that the tag stays well in the wrist camera's view; place
   /// then moves straight to the place point, place_drop lower, from the tag pose last seen.
   double transport_fraction = 0.5;
+  /// Transport yaw (PickPlaceSkill::transport_yaw): the view score a yaw may lose against the
+  /// best (a fraction of the half image), and how close to its limits the last joint may end.
+  double transport_view_slack = 0.15;
+  double transport_joint_margin = 0.5;  ///< [rad]
   /// Vertical travel of the place, lift and retreat moves [m] (down, up, up in the base frame).
   double place_drop = 0.05;
   double lift_height = 0.10;

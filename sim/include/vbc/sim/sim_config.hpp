@@ -132,6 +132,10 @@ struct SimConfig {
 double footprint_radius(const ObjectConfig& object);
 /// Height of the object's top face above its centre when resting upright [m].
 double half_height(const ObjectConfig& object);
+/// Yaw about the object's z of the axis along which a top-down gripper should close on it
+/// [rad], relative to the object's x (its tag's x): across the narrow side of a box or a pen,
+/// 0 for shapes that are round about z. Defined modulo pi.
+double grasp_yaw(const ObjectConfig& object);
 /// The pose resting on the table at (x, y) with yaw about z [rad].
 vpHomogeneousMatrix rest_pose(const ObjectConfig& object, double x, double y, double yaw);
 
