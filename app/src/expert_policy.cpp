@@ -40,6 +40,32 @@ vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) {
   return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
 }
 
+// ExpertConfig::plan: the bin of every object (-1 when unplanned) and the order of the steps.
+void apply_plan(const Scenario& scenario, const std::vector<ExpertConfig::PlanStep>& plan,
+                std::vector<int>* bin_of, std::vector<std::size_t>* order) {
+  const sim::SimConfig& cell = scenario.sim;
+  bin_of->assign(cell.objects.size(), -1);
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const std::string where = "ExpertConfig::plan[" + std::to_string(k) + "]";
+    const auto o = std::find_if(cell.objects.begin(), cell.objects.end(),
+                                [&](const sim::ObjectConfig& x) { return x.name == plan[k].object; });
+    const auto b = std::find_if(cell.bins.begin(), cell.bins.end(),
+                                [&](const sim::BinConfig& x) { return x.name == plan[k].bin; });
+    if (o == cell.objects.end() || b == cell.bins.end()) {
+      throw std::invalid_argument(where + " = {" + plan[k].object + ", " + plan[k].bin +
+                                  "}. Violated constraint: an object and a bin of scenario '" +
+                                  scenario.path + "'");
+    }
+    const auto i = static_cast<std::size_t>(o - cell.objects.begin());
+    if ((*bin_of)[i] >= 0) {
+      throw std::invalid_argument(where + ".object = " + plan[k].object +
+                                  ". Violated constraint: each object planned once");
+    }
+    (*bin_of)[i] = static_cast<int>(b - cell.bins.begin());
+    order->push_back(i);
+  }
+}
+
 double wrap_half_turn(double a) {  // to [-pi/2, pi/2): an axis, not a direction
   a = std::fmod(a + M_PI / 2, M_PI);
   if (a < 0) a += M_PI;
@@ -88,7 +114,8 @@ struct ExpertPolicy::Episode {
   int wrist = -1, scene = -1;  // camera indices
   std::unique_ptr<perception::TagDetector> detector;
   std::unique_ptr<control::PickPlaceSkill> skill;
-  std::vector<int> bin_of;
+  std::vector<int> bin_of;      // bin of each object; -1: not in the plan, left alone
+  std::vector<std::size_t> order;  // objects in the order they are handled
   std::vector<vpHomogeneousMatrix> k_M_slot;  // place point of each object in its bin
   std::vector<bool> handled;
   std::vector<std::pair<perception::TagDetection, vpHomogeneousMatrix>> scene_tags;  // b_M_t
@@ -152,7 +179,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
                                 "': the expert needs a wrist camera (cameras[].mount: wrist)");
   }
   const sim::SimConfig& cell = scenario.sim;
-  for (std::size_t i = 0; i < cell.objects.size(); ++i) {
+  if (!config_.plan.empty()) apply_plan(scenario, config_.plan, &ep->bin_of, &ep->order);
+  for (std::size_t i = 0; i < cell.objects.size() && config_.plan.empty(); ++i) {
     int bin = -1;
     for (std::size_t b = 0; b < cell.bins.size() && bin < 0; ++b) {
       const auto& cls = cell.bins[b].classes;
@@ -166,6 +194,7 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
                                   cell.objects[i].class_name + "'");
     }
     ep->bin_of.push_back(bin);
+    ep->order.push_back(i);
   }
   // Slots: the objects of one bin side by side along its y axis.
   ep->k_M_slot.resize(cell.objects.size());
@@ -181,6 +210,7 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
     }
   }
   ep->handled.assign(cell.objects.size(), false);
+  for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
   perception::TagDetectorConfig d = config_.detector;
   d.families.clear();
   auto add = [&](const std::string& name) {
@@ -274,7 +304,8 @@ Action ExpertPolicy::act(const Observation& obs) {
       if (ep.target >= 0) ep.handled[static_cast<std::size_t>(ep.target)] = true;
       ep.object_over = false;
       ep.target = -1;
-      for (std::size_t i = 0; i < n && ep.target < 0; ++i) {
+      for (std::size_t k = 0; k < ep.order.size() && ep.target < 0; ++k) {
+        const std::size_t i = ep.order[k];
         if (!ep.handled[i] && !placed(i)) ep.target = static_cast<int>(i);
       }
       if (ep.target < 0) {

@@ -31,6 +31,15 @@ struct ExpertConfig {
   perception::TagDetectorConfig detector;  ///< families are taken from the scenario
   int max_attempts = 3;       ///< tries per object (a failed phase restarts it)
   int scene_every = 15;       ///< re-detect in the scene camera every this many ticks
+  /// One step of an explicit plan: put the object of this name into the bin of this name.
+  struct PlanStep {
+    std::string object, bin;
+  };
+  /// Empty (default): every object goes to the first bin that accepts its class, in the
+  /// scenario's order. Otherwise exactly these steps, in this order (`vbc run`: the task shown
+  /// in a demonstration); objects not in the plan are left alone. reset() throws
+  /// std::invalid_argument for a name the scenario lacks or an object planned twice.
+  std::vector<PlanStep> plan;
 };
 
 /// How the gripper met an object at grasp (ground truth), for the alignment report.
