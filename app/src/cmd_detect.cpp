@@ -1,8 +1,6 @@
 // `vbc detect INPUT`: AprilTags (and, with a registry, objects and bins) in an image, a folder
 // of images or a video; JSON Lines out, annotated image or video out.
 
-#include <stdlib.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -22,9 +20,12 @@
 #include <visp3/core/vpMeterPixelConversion.h>
 #include <visp3/core/vpPoseVector.h>
 
+#include "vbc/app/annotate.hpp"
+#include "vbc/app/annotation_writer.hpp"
 #include "vbc/app/atomic_file.hpp"
 #include "vbc/app/camera_file.hpp"
 #include "vbc/app/commands.hpp"
+#include "vbc/app/frame_source.hpp"
 #include "vbc/app/progress.hpp"
 #include "vbc/app/registry_file.hpp"
 #include "vbc/perception/scene_estimator.hpp"
@@ -38,17 +39,6 @@ namespace {
 namespace fs = std::filesystem;
 namespace vp = vbc::perception;
 using json = nlohmann::ordered_json;
-
-const std::set<std::string> kImageExtensions = {".png", ".jpg", ".jpeg", ".pgm", ".ppm",
-                                                ".pbm", ".bmp", ".tif", ".tiff", ".webp"};
-const std::set<std::string> kVideoExtensions = {".mp4", ".avi", ".mov", ".mkv",
-                                                ".webm", ".m4v", ".mpg", ".mpeg"};
-
-std::string lower_extension(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e;
-}
 
 struct DetectOptions {
   std::string input;
@@ -67,160 +57,6 @@ struct DetectOptions {
   std::string annotate;
 };
 
-// Frames of an image, a folder of images (sorted by name) or a video, as BGR.
-class FrameSource {
- public:
-  explicit FrameSource(const fs::path& input) : input_(input) {
-    std::error_code ec;
-    if (!fs::exists(input, ec)) {
-      throw std::invalid_argument("cannot read '" + input.string() + "': no such file or folder");
-    }
-    if (fs::is_directory(input, ec)) {
-      for (const auto& entry : fs::directory_iterator(input)) {
-        if (entry.is_regular_file() && kImageExtensions.count(lower_extension(entry.path()))) {
-          images_.push_back(entry.path());
-        }
-      }
-      std::sort(images_.begin(), images_.end(),
-                [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
-      if (images_.empty()) {
-        throw std::invalid_argument("folder '" + input.string() +
-                                    "' holds no image (.png, .jpg, .pgm, ...)");
-      }
-    } else if (kVideoExtensions.count(lower_extension(input))) {
-      // FFmpeg only (no GStreamer fallback), with its own console messages off: a corrupt file
-      // gives one line from vbc, not the decoders' diagnostics. Set the variable to debug them.
-      ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
-      video_ = std::make_unique<cv::VideoCapture>(input.string(), cv::CAP_FFMPEG);
-      if (!video_->isOpened()) {
-        throw std::invalid_argument("cannot open video '" + input.string() +
-                                    "' (corrupt or unsupported)");
-      }
-      fps_ = video_->get(cv::CAP_PROP_FPS);
-      const double count = video_->get(cv::CAP_PROP_FRAME_COUNT);
-      total_ = count > 0 ? static_cast<std::size_t>(count) : 0;
-    } else if (kImageExtensions.count(lower_extension(input))) {
-      images_.push_back(input);
-    } else {
-      throw std::invalid_argument("cannot read '" + input.string() +
-                                  "': not an image, a folder or a video (by its extension)");
-    }
-    if (!video_) total_ = images_.size();
-  }
-
-  bool is_single_image() const { return !video_ && images_.size() == 1 && !fs::is_directory(input_); }
-  bool is_video() const { return video_ != nullptr; }
-  double fps() const { return fps_ > 0 && std::isfinite(fps_) ? fps_ : 10.0; }
-  std::size_t total() const { return total_; }
-
-  /// The next frame, or false at the end. @throws std::invalid_argument for an unreadable one.
-  bool next(cv::Mat* bgr, std::string* source) {
-    if (video_) {
-      if (!video_->read(*bgr) || bgr->empty()) {
-        if (index_ == 0) {
-          throw std::invalid_argument("cannot read video '" + input_.string() +
-                                      "': no frame could be decoded (corrupt or unsupported)");
-        }
-        return false;
-      }
-      *source = input_.string();
-    } else {
-      if (index_ >= images_.size()) return false;
-      const auto& file = images_[index_];
-      std::error_code ec;
-      if (fs::file_size(file, ec) == 0 || ec) {
-        throw std::invalid_argument("cannot read image '" + file.string() + "': empty file");
-      }
-      *bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
-      if (bgr->empty()) {
-        throw std::invalid_argument("cannot read image '" + file.string() +
-                                    "': not a readable image");
-      }
-      *source = file.string();
-    }
-    ++index_;
-    return true;
-  }
-
- private:
-  fs::path input_;
-  std::vector<fs::path> images_;
-  std::unique_ptr<cv::VideoCapture> video_;
-  double fps_ = 0.0;
-  std::size_t total_ = 0;
-  std::size_t index_ = 0;
-};
-
-// The annotated image or video, written under a temporary name and renamed at the end.
-class AnnotationWriter {
- public:
-  AnnotationWriter(fs::path target, bool single_image, double fps)
-      : target_(std::move(target)), temp_(temporary_sibling(target_)), single_image_(single_image),
-        fps_(fps) {
-    const auto ext = lower_extension(target_);
-    if (single_image_) {
-      if (!kImageExtensions.count(ext)) {
-        throw std::invalid_argument("--annotate '" + target_.string() +
-                                    "': an image input needs an image file (.png, .jpg)");
-      }
-    } else if (ext != ".mp4" && ext != ".avi") {
-      throw std::invalid_argument("--annotate '" + target_.string() +
-                                  "': a folder or video input needs a video file (.mp4 or .avi)");
-    }
-    if (target_.has_parent_path() && !fs::is_directory(target_.parent_path())) {
-      throw std::invalid_argument("--annotate '" + target_.string() + "': folder '" +
-                                  target_.parent_path().string() + "' does not exist");
-    }
-  }
-  ~AnnotationWriter() {
-    if (committed_) return;
-    if (video_) video_->release();
-    std::error_code ec;
-    fs::remove(temp_, ec);
-  }
-  AnnotationWriter(const AnnotationWriter&) = delete;
-  AnnotationWriter& operator=(const AnnotationWriter&) = delete;
-
-  void write(const cv::Mat& frame) {
-    if (single_image_) {
-      if (!cv::imwrite(temp_.string(), frame)) {
-        throw std::runtime_error("cannot write '" + target_.string() + "'");
-      }
-      return;
-    }
-    if (!video_) {
-      const bool avi = lower_extension(target_) == ".avi";
-      const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                             : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-      size_ = frame.size();
-      video_ = std::make_unique<cv::VideoWriter>(temp_.string(), fourcc, fps_, size_, true);
-      if (!video_->isOpened()) {
-        throw std::runtime_error("cannot write video '" + target_.string() + "'");
-      }
-    }
-    if (frame.size() != size_) {
-      throw std::invalid_argument("--annotate: frame of " + std::to_string(frame.cols) + "x" +
-                                  std::to_string(frame.rows) + " in a video of " +
-                                  std::to_string(size_.width) + "x" + std::to_string(size_.height));
-    }
-    video_->write(frame);
-  }
-
-  void commit() {
-    if (video_) video_->release();  // finalises the container
-    commit_file(temp_, target_);
-    committed_ = true;
-  }
-
- private:
-  fs::path target_, temp_;
-  bool single_image_;
-  double fps_;
-  std::unique_ptr<cv::VideoWriter> video_;
-  cv::Size size_;
-  bool committed_ = false;
-};
-
 // v to `digits` decimals, as the double nearest that decimal (so JSON prints it short).
 double rounded(double v, int digits) {
   const double scale = std::pow(10.0, digits);
@@ -235,30 +71,6 @@ json pose_json(const vpHomogeneousMatrix& M) {
   const vpPoseVector p(M);
   return {{"t", {rounded(p[0], 6), rounded(p[1], 6), rounded(p[2], 6)}},
           {"tu", {rounded(p[3], 6), rounded(p[4], 6), rounded(p[5], 6)}}};
-}
-
-cv::Point2d project(const vpCameraParameters& cam, const vpHomogeneousMatrix& c_M_x, double x,
-                    double y, double z) {
-  vpPoint p(x, y, z);
-  p.project(c_M_x);
-  double u = 0, v = 0;
-  vpMeterPixelConversion::convertPoint(cam, p.get_x(), p.get_y(), u, v);
-  return {u, v};
-}
-
-cv::Point to_cv(const vpImagePoint& p) {
-  return {static_cast<int>(std::lround(p.get_u())), static_cast<int>(std::lround(p.get_v()))};
-}
-
-void draw_axes(cv::Mat& img, const vpCameraParameters& cam, const vpHomogeneousMatrix& c_M_x,
-               double length, int thickness) {
-  if (c_M_x[2][3] <= 0) return;
-  const auto o = project(cam, c_M_x, 0, 0, 0);
-  const cv::Scalar colours[3] = {{0, 0, 255}, {0, 200, 0}, {255, 0, 0}};  // x red, y green, z blue
-  for (int a = 0; a < 3; ++a) {
-    const auto e = project(cam, c_M_x, a == 0 ? length : 0, a == 1 ? length : 0, a == 2 ? length : 0);
-    cv::line(img, o, e, colours[a], thickness, cv::LINE_AA);
-  }
 }
 
 struct FrameTag {
@@ -400,22 +212,14 @@ int run_detect(const DetectOptions& o) {
 
     if (annotation) {
       cv::Mat out = bgr.clone();
-      const int thick = std::max(1, out.cols / 400);
+      const int thick = line_thickness(out);
       for (const auto& ft : tags) {
-        const cv::Scalar outline = ft.tag.tracked ? cv::Scalar(0, 215, 255) : cv::Scalar(0, 255, 0);
-        for (std::size_t k = 0; k < 4; ++k) {
-          cv::line(out, to_cv(ft.tag.corners[k]), to_cv(ft.tag.corners[(k + 1) % 4]), outline, thick,
-                   cv::LINE_AA);
-        }
-        cv::circle(out, to_cv(ft.tag.corners[0]), 2 * thick, cv::Scalar(0, 0, 255), cv::FILLED);
-        if (ft.tag.pose && cam && ft.size_m) draw_axes(out, *cam, ft.tag.pose->c_M_t, *ft.size_m / 2, thick);
-        cv::putText(out, std::to_string(ft.tag.id), to_cv(ft.tag.center) + cv::Point(4 * thick, -4 * thick),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, cv::Scalar(255, 0, 255), thick, cv::LINE_AA);
+        draw_tag(out, ft.tag, cam ? &*cam : nullptr, ft.size_m.value_or(0.0), thick);
       }
       if (estimate) {
         for (const auto& item : estimate->items) {
           if (item.c_M_o[2][3] <= 0) continue;
-          const auto p = project(*cam, item.c_M_o, 0, 0, 0);
+          const auto p = project_point(*cam, item.c_M_o, 0, 0, 0);
           cv::putText(out, item.name, cv::Point(static_cast<int>(p.x), static_cast<int>(p.y)) + cv::Point(6, 16),
                       cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, cv::Scalar(255, 255, 0), thick, cv::LINE_AA);
         }
