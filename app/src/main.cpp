@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add_collect_command(root, body);
   add_detect_command(root, body);
   add_policy_commands(root, body);
+  add_run_command(root, body);
   add_sim_command(root, body);
 
   try {

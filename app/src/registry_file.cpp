@@ -8,6 +8,8 @@
 #include <visp3/core/vpPoseVector.h>
 #include <yaml-cpp/yaml.h>
 
+#include "vbc/app/atomic_file.hpp"
+
 namespace vbc::app {
 namespace {
 
@@ -154,6 +156,62 @@ perception::SceneRegistry load_registry_file(const fs::path& path) {
     throw std::invalid_argument("cannot read registry '" + path.string() + "': no such file");
   }
   return Reader(path).read();
+}
+
+namespace {
+
+void emit_pose(YAML::Emitter& out, const char* key, const vpHomogeneousMatrix& M) {
+  vpPoseVector p(M);
+  for (unsigned i = 0; i < 6; ++i) p[i] += 0.0;  // no "-0" in the file
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "t" << YAML::Value << YAML::Flow << std::vector<double>{p[0], p[1], p[2]};
+  out << YAML::Key << "tu" << YAML::Value << YAML::Flow << std::vector<double>{p[3], p[4], p[5]};
+  out << YAML::EndMap;
+}
+
+void emit_tag(YAML::Emitter& out, const TagMount& t, const char* frame_key) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "family" << YAML::Value << std::string(perception::family_name(t.family));
+  out << YAML::Key << "id" << YAML::Value << t.id;
+  out << YAML::Key << "size" << YAML::Value << t.size_m;
+  if (frame_key != nullptr) emit_pose(out, frame_key, t.t_M_o);
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+void save_registry_file(const fs::path& path, const perception::SceneRegistry& registry) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(9);
+  out << YAML::BeginMap;
+  if (registry.world_tag) {
+    out << YAML::Key << "world" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "tag" << YAML::Value;
+    emit_tag(out, *registry.world_tag, nullptr);
+    emit_pose(out, "t_M_w", registry.world_tag->t_M_o);
+    out << YAML::EndMap;
+  }
+  for (const SceneItemKind kind : {SceneItemKind::kObject, SceneItemKind::kBin}) {
+    const bool bins = kind == SceneItemKind::kBin;
+    bool open = false;
+    for (const SceneItem& item : registry.items) {
+      if (item.kind != kind) continue;
+      if (!open) out << YAML::Key << (bins ? "bins" : "objects") << YAML::Value << YAML::BeginSeq;
+      open = true;
+      out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << item.name;
+      if (!item.class_name.empty()) {
+        out << YAML::Key << (bins ? "accepts" : "class") << YAML::Value << item.class_name;
+      }
+      out << YAML::Key << "tags" << YAML::Value << YAML::BeginSeq;
+      for (const TagMount& t : item.tags) emit_tag(out, t, "t_M_o");
+      out << YAML::EndSeq << YAML::EndMap;
+    }
+    if (open) out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+  AtomicFile file(path);
+  file.stream() << out.c_str() << '\n';
+  file.commit();
 }
 
 }  // namespace vbc::app

@@ -1,2 +1,5 @@
 vbc_add_gtest(app registry_file LIBS vbc::app LABELS unit)
 vbc_add_gtest(app camera_file LIBS vbc::app LABELS unit)
+vbc_add_gtest(app task_extraction LIBS vbc::app LABELS unit)
+vbc_add_gtest(app scenario_registry LIBS vbc::app LABELS unit)
+vbc_add_gtest(app demo_scene LIBS vbc::app LABELS unit)

@@ -26,6 +26,7 @@ void add_calibrate_command(CLI::App& root, CommandBody& body);
 void add_collect_command(CLI::App& root, CommandBody& body);
 void add_detect_command(CLI::App& root, CommandBody& body);
 void add_policy_commands(CLI::App& root, CommandBody& body);  // train, eval, export
+void add_run_command(CLI::App& root, CommandBody& body);
 void add_sim_command(CLI::App& root, CommandBody& body);
 
 }  // namespace vbc::app

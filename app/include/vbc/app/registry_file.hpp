@@ -30,4 +30,8 @@ namespace vbc::app {
 ///         (e.g. "objects[0].tags[1].size") and the rule it breaks, or a tag named twice.
 perception::SceneRegistry load_registry_file(const std::filesystem::path& path);
 
+/// Writes a registry in the format above, atomically (load_registry_file reads it back equal).
+/// @throws std::runtime_error if the file cannot be written.
+void save_registry_file(const std::filesystem::path& path, const perception::SceneRegistry& registry);
+
 }  // namespace vbc::app
