@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace vbc::policy {
 
@@ -24,9 +25,15 @@ PhaseFilter::PhaseFilter(std::size_t phase_count, PhaseFilterConfig config)
   if (phase_count_ == 0) throw std::invalid_argument("PhaseFilter: phase_count must be >= 1");
 }
 
-void PhaseFilter::reset() {
+void PhaseFilter::reset() { reset(0); }
+
+void PhaseFilter::reset(std::size_t phase) {
+  if (phase >= phase_count_) {
+    throw std::out_of_range("PhaseFilter::reset: phase " + std::to_string(phase) + " >= phase_count " +
+                            std::to_string(phase_count_));
+  }
   window_.clear();
-  phase_ = 0;
+  phase_ = phase;
   frames_in_phase_ = 0;
 }
 

@@ -73,6 +73,19 @@ TEST(PhaseFilter, BadInputIsNoVote) {
   EXPECT_THROW(PhaseFilter(kPhases, bad), std::invalid_argument);
 }
 
+TEST(PhaseFilter, ResetToAPhaseRestartsTheVoteThere) {
+  PhaseFilter filter(kPhases);
+  for (int i = 0; i < 10; ++i) filter.update(one_hot(1));
+  filter.reset(4);
+  EXPECT_EQ(filter.phase(), 4u);
+  EXPECT_EQ(filter.frames_in_phase(), 0u);
+  // The old votes are gone: phase 5 needs its own majority, and 1 is never taken back.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(filter.update(one_hot(5)), 4u);
+  EXPECT_EQ(filter.update(one_hot(5)), 5u);
+  EXPECT_THROW(filter.reset(kPhases), std::out_of_range);
+  EXPECT_EQ(filter.phase(), 5u);
+}
+
 TEST(PhaseFilter, UnorderedModeIsTheWindowedVote) {
   PhaseFilterConfig config;
   config.ordered = false;

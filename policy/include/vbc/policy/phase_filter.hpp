@@ -39,6 +39,10 @@ class PhaseFilter {
   std::size_t frames_in_phase() const { return frames_in_phase_; }
   /// Back to the first phase with an empty window (a new episode).
   void reset();
+  /// To phase `phase` with an empty window: when the caller moved on without the filter (a
+  /// retry, or the controller's own completion), the vote restarts from where it stands.
+  /// @throws std::out_of_range when phase >= phase_count.
+  void reset(std::size_t phase);
 
  private:
   std::size_t phase_count_;
