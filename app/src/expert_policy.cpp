@@ -40,6 +40,12 @@ vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) {
   return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
 }
 
+// A pen is held a quarter of its length off-centre, toward the wrist camera: held at its
+// middle it covers the camera's view of the bin tag.
+double grasp_offset(const sim::ObjectConfig& o) {
+  return o.shape == sim::ObjectShape::kPen ? 0.25 * o.size[0] : 0.0;
+}
+
 // ExpertConfig::plan: the bin of every object (-1 when unplanned) and the order of the steps.
 void apply_plan(const Scenario& scenario, const std::vector<ExpertConfig::PlanStep>& plan,
                 std::vector<int>* bin_of, std::vector<std::size_t>* order) {
@@ -322,6 +328,8 @@ Action ExpertPolicy::act(const Observation& obs) {
         control::SkillTask task;
         task.grasp_height = -sim::half_height(o);  // pads around the middle (class data)
         task.grasp_yaw = sim::grasp_yaw(o);         // across the narrow side (class data)
+        task.grasp_offset = grasp_offset(o);
+        task.place_height = sim::half_height(o) + 0.01;  // set down 1 cm above the bin floor
         task.tag_M_place = k_M_bin_tag(bin).inverse() * ep.k_M_slot[static_cast<std::size_t>(ep.target)];
         task.tag_M_place[2][3] = 0.0;
         ep.skill->set_task(task);
@@ -402,7 +410,9 @@ Action ExpertPolicy::act(const Observation& obs) {
       GraspAlignment g;
       g.seed = ep.seed;
       g.object = truth.objects[t].name;
-      g.horizontal_m = std::hypot(w_M_o[0][3] - w_M_tcp[0][3], w_M_o[1][3] - w_M_tcp[1][3]);
+      // from the intended grasp point: grasp_offset along the object's x (a pen's length)
+      const vpHomogeneousMatrix o_M_tcp = w_M_o.inverse() * w_M_tcp;
+      g.horizontal_m = std::hypot(std::fabs(o_M_tcp[0][3]) - grasp_offset(o), o_M_tcp[1][3]);
       g.vertical_m = w_M_o[2][3] - w_M_tcp[2][3];
       g.yaw_rad = std::fabs(wrap_half_turn(std::atan2(w_M_tcp[1][0], w_M_tcp[0][0]) -
                                            std::atan2(w_M_o[1][0], w_M_o[0][0]) - sim::grasp_yaw(o)));

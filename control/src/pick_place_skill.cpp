@@ -79,8 +79,15 @@ void PickPlaceSkill::set_task(const SkillTask& task) {
         << config_.pre_grasp_height << ")";
     throw std::invalid_argument(msg.str());
   }
-  if (!std::isfinite(task.grasp_yaw)) {
-    throw std::invalid_argument("SkillTask::grasp_yaw is not finite");
+  if (task.place_height && !(*task.place_height < config_.transport_height)) {
+    std::ostringstream msg;
+    msg << "SkillTask::place_height = " << *task.place_height
+        << ". Violated constraint: place_height < SkillConfig::transport_height ("
+        << config_.transport_height << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  if (!std::isfinite(task.grasp_yaw) || !std::isfinite(task.grasp_offset)) {
+    throw std::invalid_argument("SkillTask::grasp_yaw or grasp_offset is not finite");
   }
   if (!finite(task.tag_M_place) || !task.tag_M_place.isAnHomogeneousMatrix(1e-6)) {
     throw std::invalid_argument("SkillTask::tag_M_place is not a finite rigid transformation");
@@ -268,7 +275,9 @@ void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo
         const vpHomogeneousMatrix a =
             *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), task_.grasp_yaw).inverse() * c_M_g;
         const vpHomogeneousMatrix b =
-            *b_M_t * desired_tag_pose(h, vpHomogeneousMatrix(), task_.grasp_yaw + M_PI).inverse() * c_M_g;
+            *b_M_t *
+            desired_tag_pose(h, vpHomogeneousMatrix(), task_.grasp_yaw + M_PI).inverse() *
+            c_M_g;
         b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
       }
       if (straight_move(obs, out) && out.move_remaining > config_.move_tolerance) {
@@ -362,14 +371,21 @@ void PickPlaceSkill::move_phase(const SkillObservation& obs, SkillCommand& out) 
     auto up = [](double dz) { return vpHomogeneousMatrix(0, 0, dz, 0, 0, 0); };
     switch (*phase_) {
       case Phase::kDescend:
-        b_M_g_goal_ = b_M_g * up(config_.pre_grasp_height - task_.grasp_height);
+      {
+        // down to the grasp, and grasp_offset sideways toward the wrist camera's side
+        const double side = g_M_c_[1][3] < 0 ? -1.0 : 1.0;
+        b_M_g_goal_ = b_M_g * vpHomogeneousMatrix(0, side * task_.grasp_offset,
+                                                  config_.pre_grasp_height - task_.grasp_height,
+                                                  0, 0, 0);
+      }
         break;
       case Phase::kLift: b_M_g_goal_ = up(config_.lift_height) * b_M_g; break;
       case Phase::kPlace: {
         // Over the place point from the bin tag's last pose, else straight down.
         std::optional<vpHomogeneousMatrix> b_M_k = b_M_bin_seen_ ? b_M_bin_seen_ : obs.b_M_bin;
         if (b_M_k && finite(*b_M_k) && b_M_k->isAnHomogeneousMatrix(1e-6)) {
-          const double h = config_.transport_height - config_.place_drop;
+          const double h = task_.place_height ? *task_.place_height
+                                              : config_.transport_height - config_.place_drop;
           b_M_g_goal_ = *b_M_k * desired_tag_pose(h, task_.tag_M_place, transport_yaw_).inverse() *
                         g_M_c_.inverse();
         } else {

@@ -217,6 +217,7 @@ void SimConfig::validate() const {
   require_positive("grasp.max_depth_offset", grasp.max_depth_offset);
   if (!(grasp.close_tolerance >= 0)) violated("grasp.close_tolerance", num(grasp.close_tolerance), "close_tolerance >= 0");
   if (!(grasp.release_margin >= 0)) violated("grasp.release_margin", num(grasp.release_margin), "release_margin >= 0");
+  if (!(grasp.end_margin >= 0)) violated("grasp.end_margin", num(grasp.end_margin), "end_margin >= 0");
 }
 
 }  // namespace vbc::sim

@@ -194,6 +194,24 @@ class VisualCollector : public DecorativeGeometryImplementation {
   std::vector<Visual>& out_;
 };
 
+// Whether the object (pose T_X_O in the TCP frame) lies between the pads: its centre within
+// max_center_offset of the TCP across the pads and max_depth_offset along the approach axis;
+// along a pen's length it may be off by up to its half length less end_margin.
+bool within_grasp(const ObjectConfig& o, const Transform& T_X_O, const GraspConfig& g) {
+  const Vec3& p = T_X_O.p();
+  if (std::abs(p[2]) > g.max_depth_offset) return false;
+  Vec3 axis(0, 0, 0);
+  double along_max = g.max_center_offset;
+  if (o.shape == ObjectShape::kPen) {
+    axis = Vec3(T_X_O.R().x());
+    along_max = std::max(along_max, 0.5 * o.size[0] - g.end_margin);
+  }
+  const double along = dot(p, axis);
+  const Vec3 across = p - along * axis;
+  return std::abs(along) <= along_max && std::abs(across[0]) <= g.max_center_offset &&
+         std::abs(across[1]) <= g.max_center_offset;
+}
+
 double width_across(const ObjectConfig& o, const Rotation& R_TO) {
   // Extent of the object along the pad normal (tcp x) at orientation R_TO.
   const Vec3 x_in_O = ~R_TO * Vec3(1, 0, 0);
@@ -700,11 +718,8 @@ void World::Impl::update_grasp() {
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const Transform T_X_O = ~G_X_T * matter.getMobilizedBody(objects[i].body).getBodyTransform(s);
     const double w = width_across(config.objects[i], T_X_O.R());
-    const Vec3& p = T_X_O.p();
-    const GraspConfig& g = config.grasp;
-    if (gripper_cmd < w && std::abs(p[0]) <= g.max_center_offset &&
-        std::abs(p[1]) <= g.max_center_offset && std::abs(p[2]) <= g.max_depth_offset &&
-        opening <= w + g.close_tolerance) {
+    if (gripper_cmd < w && within_grasp(config.objects[i], T_X_O, config.grasp) &&
+        opening <= w + config.grasp.close_tolerance) {
       enable_grasp(int(i));
       return;
     }

@@ -46,7 +46,8 @@ struct ExpertConfig {
 struct GraspAlignment {
   std::uint64_t seed = 0;
   std::string object;
-  double horizontal_m = 0;  ///< TCP to object centre, in the table plane [m]
+  double horizontal_m = 0;  ///< TCP to the intended grasp point (the centre; a pen: off-centre
+                            ///< along its length), in the object's horizontal plane [m]
   double vertical_m = 0;    ///< along the vertical [m]
   double yaw_rad = 0;       ///< pads' axis against the object's grasp axis, modulo pi [rad]
 };

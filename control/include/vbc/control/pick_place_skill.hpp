@@ -10,11 +10,13 @@
 ///
 /// What each phase does (heights of the gripper TCP above a tag, SkillConfig):
 /// - approach, pre_grasp: IBVS/PBVS on the target's tag to approach_height, pre_grasp_height;
-/// - descend: a straight TCP move along its approach axis down to grasp_height;
+/// - descend: a straight TCP move along its approach axis down to grasp_height (shifted by
+///   SkillTask::grasp_offset);
 /// - grasp: hold still, close; done once the gripper holds;
 /// - lift: straight up by lift_height (base frame z);
 /// - transport: servo on the bin's tag to transport_height;
-/// - place: straight to place_drop below the transport height over the place point, from the
+/// - place: straight down over the place point to SkillTask::place_height (default place_drop
+///   below the transport height), from the
 ///   bin tag's pose last seen by the wrist camera (else the observation's estimate, else
 ///   straight down);
 /// - release: hold still, open; done once the gripper no longer holds (release_frames);
@@ -102,9 +104,18 @@ struct SkillTask {
   /// the axis along which the pads close, along the tag's x (the servo may turn it by pi).
   /// Per class: across an elongated object's narrow side.
   double grasp_yaw = 0.0;
+  /// Descend ends this far from above the tag's centre along the pads' length (TCP y), toward
+  /// the wrist camera's side [m], so that the bulk of a long object held stays out of the
+  /// camera's view (a pen held at its middle covers the bin tag in transport). 0: centred.
+  /// Pre-grasp still centres the tag, which keeps it in view.
+  double grasp_offset = 0.0;
   /// Pose, in the bin tag's frame, of the point above which the object is placed (the bin's
   /// centre at tag level, z along the tag's z). Identity: the tag itself.
   vpHomogeneousMatrix tag_M_place;
+  /// TCP height above the bin tag's plane at release [m]; per class, e.g. the held object's
+  /// centre height plus a small clearance so that it is set down rather than dropped. Unset:
+  /// place_drop below the transport height.
+  std::optional<double> place_height;
 };
 
 /// The pick-and-place phase machine. Owns two VisualServo, hence neither copyable nor movable.

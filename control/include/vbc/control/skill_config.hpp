@@ -48,8 +48,8 @@ struct SkillConfig {
 
   /// Straight moves (descend, lift, place, retreat): TCP speed [m/s], the proportional gain
   /// that slows it near the end [1/s], and the distance at which a move is done [m].
-  double move_speed = 0.2;
-  double move_gain = 2.0;
+  double move_speed = 0.3;
+  double move_gain = 4.0;
   double move_tolerance = 0.002;
 
   /// Gripper openings commanded [m]: open for approach to descend and from release on.

@@ -96,6 +96,8 @@ struct GraspConfig {
   double max_depth_offset = 0.03;    ///< |offset| along the approach (tcp z) [m]
   double close_tolerance = 0.003;    ///< pads closer than object width + this = closed on it
   double release_margin = 0.004;     ///< commanded opening > width + this releases [m]
+  double end_margin = 0.015;         ///< a pen may be held off-centre, the pads this far
+                                     ///< from its end at least [m]
 };
 
 /// The simulated cell. Defaults are the measured choices of notes/simbody.md.
