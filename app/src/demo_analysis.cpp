@@ -53,6 +53,25 @@ vpHomogeneousMatrix start_pose(const std::vector<vpHomogeneousMatrix>& seen) {
   return vpHomogeneousMatrix(mx, my, mz, 0, 0, yaw);
 }
 
+// The pose of an object resting upright on the table, from its tag seen in a fixed camera: the
+// ray through the tag's centre (whose direction a small tag's pose gives far better than its
+// depth) meets the plane of the tag's height when resting; yaw from the pose.
+vpHomogeneousMatrix on_table(const vpHomogeneousMatrix& c_M_w, const vpHomogeneousMatrix& c_M_o,
+                             const vpHomogeneousMatrix& o_M_t, double rest_z) {
+  const vpHomogeneousMatrix w_M_c = c_M_w.inverse();
+  const vpHomogeneousMatrix w_M_o = w_M_c * c_M_o;
+  const vpHomogeneousMatrix c_M_t = c_M_o * o_M_t;
+  const double tag_z = rest_z + o_M_t[2][3];
+  double d[3];
+  for (int i = 0; i < 3; ++i) d[i] = w_M_c[i][0] * c_M_t[0][3] + w_M_c[i][1] * c_M_t[1][3] + w_M_c[i][2] * c_M_t[2][3];
+  if (std::fabs(d[2]) < 1e-9) return w_M_o;  // ray parallel to the table: keep the pose
+  const double s = (tag_z - w_M_c[2][3]) / d[2];
+  if (!(s > 0)) return w_M_o;
+  const double x = w_M_c[0][3] + s * d[0] - (w_M_o[0][2] * o_M_t[2][3]);
+  const double y = w_M_c[1][3] + s * d[1] - (w_M_o[1][2] * o_M_t[2][3]);
+  return vpHomogeneousMatrix(x, y, rest_z, 0, 0, std::atan2(w_M_o[1][0], w_M_o[0][0]));
+}
+
 int head_index(const policy::ModelInfo& info, const std::string& name) {
   for (std::size_t h = 0; h < info.heads.size(); ++h) {
     if (info.heads[h].name == name) return static_cast<int>(h);
@@ -136,6 +155,8 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   }
   std::vector<std::vector<vpHomogeneousMatrix>> first_objects(match.objects.size()), first_bins(match.bins.size());
   std::vector<std::size_t> classified(match.objects.size(), 0);
+  std::vector<vpHomogeneousMatrix> tag_in_object;  // o_M_t of each object's first tag
+  for (const auto& m : match.objects) tag_in_object.push_back(registry.items[m.registry].tags.front().t_M_o.inverse());
 
   FrameSource frames(video);
   if (!frames.is_video()) {
@@ -196,7 +217,9 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       }
       DemoObject& o = out.objects[k];
       o.track.points.push_back({frame, t, w_M_o[0][3], w_M_o[1][3], w_M_o[2][3]});
-      if (first_objects[k].size() < std::size_t(config.start_frames)) first_objects[k].push_back(w_M_o);
+      if (first_objects[k].size() < std::size_t(config.start_frames)) {
+        first_objects[k].push_back(on_table(*c_M_w, item.c_M_o, tag_in_object[k], o.track.rest_z));
+      }
     }
     for (const auto& [k, c_M_o] : seen_objects) {
       ++out.objects[k].frames_seen;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "vbc/control/phase.hpp"
+#include "vbc/policy/model_info.hpp"
 
 namespace vbc::app {
 
@@ -19,8 +20,7 @@ std::optional<policy::PolicyModel> load_demo_model(const fs::path& model_dir, bo
             " is not there; object classes come from the scene file, actions are not classified";
     return std::nullopt;
   }
-  policy::PolicyModel model = policy::PolicyModel::load(dir);
-  const policy::ModelInfo& info = model.info();
+  const policy::ModelInfo info = policy::read_model_info(dir);  // checked before the network loads
   const policy::HeadSpec* object = nullptr;
   const policy::HeadSpec* action = nullptr;
   for (const auto& h : info.heads) {
@@ -48,7 +48,7 @@ std::optional<policy::PolicyModel> load_demo_model(const fs::path& model_dir, bo
                                 missing + "}: train a model on this scenario or pass another --model");
   }
   *note = "model " + dir.string();
-  return model;
+  return policy::PolicyModel::load(dir);
 }
 
 }  // namespace vbc::app

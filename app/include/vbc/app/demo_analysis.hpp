@@ -6,8 +6,9 @@
 /// as fixed: the last sighting of the world tag holds while it is hidden); with a model, the
 /// crop around each seen object (its projected bounding box, the ROI the recorder labels) is
 /// classified (object class and action phase, phases filtered per object by PhaseFilter).
-/// Output: every object's world track (for extract_task), the start poses of objects and
-/// bins, class votes and the first time each filtered phase was seen; optionally an annotated
+/// Output: every object's world track (for extract_task), the start poses of objects (resting
+/// upright: the ray through the tag's centre meets the plane of the tag's resting height, as a
+/// small tag's distance is its least accurate part) and bins, class votes and the first time each filtered phase was seen; optionally an annotated
 /// copy of the video.
 
 #include <cstddef>
