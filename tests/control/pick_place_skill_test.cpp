@@ -226,6 +226,80 @@ TEST(PickPlaceSkill, PlacesAtTheTasksPlacePointBesideTheBinTag) {
   EXPECT_LT(std::hypot(cell.w_M_o[0][3] - w_M_p[0][3], cell.w_M_o[1][3] - w_M_p[1][3]), 0.01);
 }
 
+// transport_yaw(): among the yaws that keep the bin tag in view, the least turn of the tool
+// about its approach axis, and never one that takes the last joint near its limit (the servo
+// takes the short way round, so a yaw chosen for the view alone lets that joint drift).
+TEST(PickPlaceSkill, TransportYawTurnsTheToolLeastAndKeepsTheLastJointInRange) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  Cell cell = standard_cell();
+  cell.w_M_e = cell.w_M_e * vpHomogeneousMatrix(0, 0, 0, 0, 0, 2.0);  // the tool turned away
+  SkillObservation obs = cell.observe();
+  obs.q = vpColVector(6, 0.0);
+  obs.q_min = vpColVector(6, -2 * M_PI);
+  obs.q_max = vpColVector(6, 2 * M_PI);
+  const SkillConfig& c = skill.config();
+  const vpHomogeneousMatrix g_M_c = kEMg.inverse() * kEMc;
+  auto goal_c_M_t = [&](double yaw) { return skill.desired_tag_pose(c.transport_height, vpHomogeneousMatrix(), yaw); };
+  auto turn = [&](double yaw) {  // of the TCP about its z, from now to the goal of this yaw
+    const vpHomogeneousMatrix w_M_goal = cell.w_M_k * goal_c_M_t(yaw).inverse() * g_M_c.inverse();
+    const vpHomogeneousMatrix g_M_goal = (cell.w_M_e * kEMg).inverse() * w_M_goal;
+    return std::atan2(g_M_goal[1][0], g_M_goal[0][0]);
+  };
+  auto in_view = [&](double yaw) { return view(goal_c_M_t(yaw), kBinTag).visible; };
+
+  const double free = skill.transport_yaw(&obs);
+  EXPECT_TRUE(in_view(free));
+  double least = HUGE_VAL;  // an independent, finer search
+  for (int i = 0; i < 720; ++i) {
+    const double yaw = i * 2 * M_PI / 720;
+    if (in_view(yaw)) least = std::min(least, std::fabs(turn(yaw)));
+  }
+  EXPECT_LE(std::fabs(turn(free)), least + 2 * M_PI / 72);
+  EXPECT_GT(std::fabs(turn(skill.transport_yaw())), std::fabs(turn(free)));  // view alone
+
+  // The last joint already inside its margin: the yaw chosen turns it back out, either side.
+  const double margin = c.transport_joint_margin;
+  for (const double q_last : {obs.q_max[5] - margin + 0.2, obs.q_min[5] + margin - 0.2}) {
+    obs.q[5] = q_last;
+    const double yaw = skill.transport_yaw(&obs);
+    EXPECT_TRUE(in_view(yaw));
+    EXPECT_LE(q_last + turn(yaw), obs.q_max[5] - margin) << q_last;
+    EXPECT_GE(q_last + turn(yaw), obs.q_min[5] + margin) << q_last;
+  }
+}
+
+// SkillTask::grasp_offset shifts the end of descend along TCP y toward the wrist camera (the
+// camera is at flange y < 0 here); SkillTask::place_height is the TCP's height over the bin
+// tag at the end of place.
+TEST(PickPlaceSkill, DescendEndsOffsetTowardTheCameraAndPlaceAtItsHeight) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillTask task;
+  task.grasp_height = -kBoxHeight / 2;
+  task.grasp_offset = 0.006;  // within the test cell's grasp tolerance (1 cm)
+  task.place_height = 0.04;
+  skill.set_task(task);
+  Cell cell = standard_cell();
+  Phase phase = Phase::kApproach;
+  vpHomogeneousMatrix g_M_t_after_descend, k_M_g_after_place;
+  for (int tick = 0; tick < 5000; ++tick) {
+    const SkillCommand cmd = skill.tick(cell.observe(), phase);
+    cell.step(cmd);
+    ASSERT_NE(cmd.status, SkillStatus::kFailed) << phase_name(phase);
+    if (cmd.status != SkillStatus::kPhaseDone) continue;
+    const vpHomogeneousMatrix w_M_g = cell.w_M_e * kEMg;
+    if (phase == Phase::kDescend) g_M_t_after_descend = w_M_g.inverse() * cell.w_M_t();
+    if (phase == Phase::kPlace) {
+      k_M_g_after_place = cell.w_M_k.inverse() * w_M_g;
+      break;
+    }
+    phase = *next_phase(phase);
+  }
+  ASSERT_EQ(phase, Phase::kPlace);
+  EXPECT_NEAR(g_M_t_after_descend[1][3], 0.006, 1.5e-3);  // the tag is away from the camera
+  EXPECT_NEAR(g_M_t_after_descend[0][3], 0.0, 1.5e-3);
+  EXPECT_NEAR(k_M_g_after_place[2][3], 0.04, 3e-3);
+}
+
 TEST(PickPlaceSkill, RejectsABadTask) {
   PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
   SkillTask task;

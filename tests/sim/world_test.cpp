@@ -162,5 +162,27 @@ TEST(World, ObjectOutsideThePadsIsNotGrasped) {
   EXPECT_EQ(world.grasped_object(), -1);
 }
 
+// A pen may be held off-centre along its length, the pads at least end_margin from its end.
+bool pen_grasped_at(double along) {
+  World world(cell());
+  const vpHomogeneousMatrix w_M_pen = world.w_M_o(3);
+  const double yaw = std::atan2(w_M_pen[1][0], w_M_pen[0][0]);
+  const double x = w_M_pen[0][3] + along * std::cos(yaw), y = w_M_pen[1][3] + along * std::sin(yaw);
+  // pads closing across the pen: TCP x along the pen's y
+  EXPECT_TRUE(move_tcp(world, top_down(x, y, w_M_pen[2][3] + 0.1, yaw + M_PI / 2), 0.08, 5.0));
+  EXPECT_TRUE(move_tcp(world, top_down(x, y, w_M_pen[2][3], yaw + M_PI / 2), 0.08, 3.0));
+  world.arm().command(vpColVector(6, 0.0), 0.0);
+  world.step(0.5);
+  return world.grasped_object() == 3;
+}
+
+TEST(World, PenHeldOffCentreAlongItsLength) {
+  const SimConfig c = cell();
+  const double limit = 0.5 * c.objects[3].size[0] - c.grasp.end_margin;  // 4.5 cm
+  EXPECT_TRUE(pen_grasped_at(-0.03));
+  EXPECT_TRUE(pen_grasped_at(limit - 0.005));
+  EXPECT_FALSE(pen_grasped_at(limit + 0.005));
+}
+
 }  // namespace
 }  // namespace vbc::sim
