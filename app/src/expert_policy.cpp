@@ -9,9 +9,9 @@
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImageConvert.h>
 
+#include "vbc/app/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
-#include "vbc/sim/tag_texture.hpp"
 
 namespace vbc::app {
 
@@ -20,30 +20,12 @@ using control::SkillStatus;
 
 namespace {
 
-bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
-  return d.id == t.id && d.family == perception::parse_tag_family(t.family);
-}
-
 vpImage<unsigned char> to_grey(const cv::Mat& image) {
   cv::Mat g = image;
   if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
   vpImage<unsigned char> I;
   vpImageConvert::convert(g, I);
   return I;
-}
-
-// The bin's tag lies on the table in front of the bin (sim/src/world.cpp, the bin builder):
-// at x = half inner size + two wall thicknesses + 6 mm + half the printed tag, in the bin frame.
-vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) {
-  const double off = 0.5 * b.inner_size[0] + 2 * b.wall_thickness + 0.006 +
-                     0.5 * b.tag.size * sim::tag_image_scale(b.tag.family);
-  return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
-}
-
-// A pen is held a quarter of its length off-centre, toward the wrist camera: held at its
-// middle it covers the camera's view of the bin tag.
-double grasp_offset(const sim::ObjectConfig& o) {
-  return o.shape == sim::ObjectShape::kPen ? 0.25 * o.size[0] : 0.0;
 }
 
 // ExpertConfig::plan: the bin of every object (-1 when unplanned) and the order of the steps.
@@ -119,7 +101,7 @@ struct ExpertPolicy::Episode {
   std::uint64_t seed = 0;
   int wrist = -1, scene = -1;  // camera indices
   std::unique_ptr<perception::TagDetector> detector;
-  std::unique_ptr<control::PickPlaceSkill> skill;
+  std::unique_ptr<ServoDriver> driver;  // the wrist camera and the skill, one object at a time
   std::vector<int> bin_of;      // bin of each object; -1: not in the plan, left alone
   std::vector<std::size_t> order;  // objects in the order they are handled
   std::vector<vpHomogeneousMatrix> k_M_slot;  // place point of each object in its bin
@@ -131,7 +113,6 @@ struct ExpertPolicy::Episode {
   int attempts = 0;
   Phase phase = Phase::kApproach;
   std::optional<control::SkillCommand> last;
-  std::optional<vpHomogeneousMatrix> previous_target, previous_bin;
   bool was_holding = false;
   long ticks = 0;
   std::vector<ServoTraceSample> trace;
@@ -287,7 +268,7 @@ Action ExpertPolicy::act(const Observation& obs) {
           spdlog::debug("expert: giving up {}", truth.objects[static_cast<std::size_t>(ep.target)].name);
           return ep.phase;
         }
-        ep.skill->reset();
+        ep.driver->restart_phase();
         return from;
       };
       const control::SkillCommand& last = *ep.last;
@@ -319,25 +300,13 @@ Action ExpertPolicy::act(const Observation& obs) {
       } else {
         const sim::ObjectConfig& o = truth.objects[static_cast<std::size_t>(ep.target)].config;
         const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
-        control::SkillConfig sc = config_.skill;
-        sc.servo.period = period;
-        sc.servo.tag_size = o.tag.size;
-        sc.bin_tag_size = bin.tag.size;
-        ep.skill = std::make_unique<control::PickPlaceSkill>(
-            sc, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
-        control::SkillTask task;
-        task.grasp_height = -sim::half_height(o);  // pads around the middle (class data)
-        task.grasp_yaw = sim::grasp_yaw(o);         // across the narrow side (class data)
-        task.grasp_offset = grasp_offset(o);
-        task.place_height = sim::half_height(o) + 0.01;  // set down 1 cm above the bin floor
-        task.tag_M_place = k_M_bin_tag(bin).inverse() * ep.k_M_slot[static_cast<std::size_t>(ep.target)];
-        task.tag_M_place[2][3] = 0.0;
-        ep.skill->set_task(task);
+        ep.driver = std::make_unique<ServoDriver>(
+            config_.skill, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
+        ep.driver->start(o.tag, bin.tag,
+                         pick_place_task(o, bin, ep.k_M_slot[static_cast<std::size_t>(ep.target)]), period);
         ep.phase = Phase::kApproach;
         ep.attempts = 0;
         ep.last.reset();
-        ep.previous_target.reset();
-        ep.previous_bin.reset();
       }
     }
     if (ep.finished) {
@@ -352,29 +321,11 @@ Action ExpertPolicy::act(const Observation& obs) {
     const auto t = static_cast<std::size_t>(ep.target);
     const sim::ObjectConfig& o = truth.objects[t].config;
     const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[t])].config;
-    control::SkillObservation so;
-    if (static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty()) {
-      const ScenarioCamera& wrist = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
-      const std::vector<perception::TagDetection> tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
-      auto view = [&](const sim::TagConfig& tag, std::optional<vpHomogeneousMatrix>& previous,
-                      control::TagView& out) {
-        for (const perception::TagDetection& d : tags) {
-          if (!same_tag(d, tag)) continue;
-          try {
-            const perception::TagPose pose = perception::estimate_tag_pose(
-                d.corners, wrist.view.cam, tag.size, previous ? &*previous : nullptr);
-            out.visible = true;
-            out.corners_px = d.corners;
-            out.c_M_t = pose.c_M_t;
-            previous = pose.c_M_t;
-          } catch (const std::exception&) {
-          }
-          return;
-        }
-        previous.reset();
-      };
-      view(o.tag, ep.previous_target, so.target);
-      view(bin.tag, ep.previous_bin, so.bin);
+    std::vector<perception::TagDetection> tags;
+    const bool wrist_seen =
+        static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
+    if (wrist_seen) {
+      tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
     }
     auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
       for (const auto& [d, b_M_t] : ep.scene_tags) {
@@ -382,18 +333,9 @@ Action ExpertPolicy::act(const Observation& obs) {
       }
       return std::nullopt;
     };
-    if (!held) so.b_M_target = scene_pose(o.tag);
-    so.b_M_bin = scene_pose(bin.tag);
-    so.gripper_opening = arm->gripper_opening();
-    so.holding = arm->holding();
-    so.q = arm->q();
-    so.qdot = arm->qdot();
-    so.q_min = arm->limits().q_min;
-    so.q_max = arm->limits().q_max;
-    so.e_J_e = arm->e_J_e();
-    so.b_M_e = arm->b_M_e();
-
-    const control::SkillCommand cmd = ep.skill->tick(so, ep.phase);
+    const control::SkillCommand cmd =
+        ep.driver->tick(wrist_seen ? &tags : nullptr, *arm,
+                        held ? std::nullopt : scene_pose(o.tag), scene_pose(bin.tag), ep.phase);
     ep.last = cmd;
     action.qdot = cmd.qdot;
     action.gripper = cmd.gripper;
@@ -405,7 +347,7 @@ Action ExpertPolicy::act(const Observation& obs) {
     // Grasp alignment (ground truth) when the grasp closes on the target.
     const bool holding_target = truth.grasped == ep.target;
     if (holding_target && !ep.was_holding) {
-      const vpHomogeneousMatrix w_M_tcp = truth.w_M_b * so.b_M_e * truth.e_M_tcp;
+      const vpHomogeneousMatrix w_M_tcp = truth.w_M_b * arm->b_M_e() * truth.e_M_tcp;
       const vpHomogeneousMatrix& w_M_o = truth.objects[t].w_M_o;
       GraspAlignment g;
       g.seed = ep.seed;
