@@ -258,14 +258,15 @@ int export_inputs(const RunCliOptions& o) {
   fs::create_directories(dir);
   save_registry_file(dir / "scene.yaml", registry_from_scenario(scenario.sim));
   save_camera_xml(dir / "camera.xml", scene_camera_file(scenario));
+  std::string wrote = (dir / "scene.yaml").string() + ", " + (dir / "camera.xml").string();
   for (const ScenarioCamera& c : scenario.cameras) {
     if (c.on_wrist) {
       save_camera_xml(dir / "wrist_camera.xml", CameraFile{c.view.cam, c.view.width, c.view.height, c.name});
+      wrote += ", " + (dir / "wrist_camera.xml").string();
       break;
     }
   }
-  std::cout << "run: wrote " << (dir / "scene.yaml").string() << ", " << (dir / "camera.xml").string()
-            << " and " << (dir / "wrist_camera.xml").string() << " from scenario " << o.scenario << "\n";
+  std::cout << "run: wrote " << wrote << " from scenario " << o.scenario << "\n";
   return kExitOk;
 }
 

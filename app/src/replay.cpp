@@ -121,7 +121,7 @@ int run_replay(const ReplayOptions& o) {
   std::string source;
   std::size_t frame = 0, with_tags = 0, with_command = 0;
   std::optional<std::size_t> target;  // index into match.objects
-  std::optional<Phase> phase;
+  int phase = -1;  // filtered phase index, -1: unknown
   std::optional<std::pair<std::size_t, Phase>> servo_key;
   std::unique_ptr<control::VisualServo> servo;
   while (frames.next(&bgr, &source)) {
@@ -184,11 +184,10 @@ int run_replay(const ReplayOptions& o) {
         }
       }
     }
-    if (!(target && phase && held_phase(*phase))) {
+    if (!(target && phase >= 0 && held_phase(Phase(phase)))) {
       double best = 1e18;
       std::optional<std::size_t> next;
       for (const Seen& s : seen) {
-        const vpImagePoint c(camera.cam.get_v0(), camera.cam.get_u0());
         const double x = s.c_M_o[0][3] / s.c_M_o[2][3], y = s.c_M_o[1][3] / s.c_M_o[2][3];
         if (x * x + y * y < best) {
           best = x * x + y * y;
@@ -200,10 +199,9 @@ int run_replay(const ReplayOptions& o) {
     }
     const Seen* ts = nullptr;
     for (const Seen& s : seen) ts = target && s.k == *target ? &s : ts;
-    if (filter && ts && !ts->action.empty()) phase = Phase(filter->update(ts->action));
-    if (!model) phase.reset();
+    if (filter && ts && !ts->action.empty()) phase = int(filter->update(ts->action));
 
-    json decision = {{"target", nullptr}, {"phase", phase ? json(std::string(control::phase_name(*phase))) : json(nullptr)},
+    json decision = {{"target", nullptr}, {"phase", phase >= 0 ? json(std::string(control::kPhaseNames[std::size_t(phase)])) : json(nullptr)},
                      {"phase_source", model ? "model (PhaseFilter)" : "none (no model)"}};
     json command = {{"kind", "none"}, {"v_c", nullptr}, {"gripper", sc.gripper_open}};
     if (target) {
@@ -216,7 +214,7 @@ int run_replay(const ReplayOptions& o) {
       decision["target"] = oc.name;
       decision["class"] = cls;
       decision["bin"] = bin ? json(bin->name) : json(nullptr);
-      const Phase p = phase.value_or(Phase::kPreGrasp);
+      const Phase p = phase >= 0 ? Phase(phase) : Phase::kPreGrasp;
       const bool closed = p >= Phase::kGrasp && p <= Phase::kPlace;
       command["gripper"] = closed ? sc.gripper_closed : sc.gripper_open;
       // The tag to servo on and the TCP height above it, for the servo phases.
