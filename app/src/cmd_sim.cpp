@@ -12,6 +12,7 @@
 #include "vbc/app/commands.hpp"
 #include "vbc/app/episode_runner.hpp"
 #include "vbc/app/expert_policy.hpp"
+#include "vbc/app/learned_policy.hpp"
 #include "vbc/app/progress.hpp"
 #include "vbc/app/scenario_file.hpp"
 
@@ -45,6 +46,7 @@ int run_sim(const SimOptions& o) {
   Scenario scenario = load_scenario(o.scenario);
   std::unique_ptr<Policy> policy = make_policy(o.policy);
   auto* expert = dynamic_cast<ExpertPolicy*>(policy.get());
+  const auto* learned = dynamic_cast<const LearnedPolicy*>(policy.get());
   if (expert != nullptr && !o.plots.empty()) expert->set_plot_dir(o.plots);
   RunOptions run;
   run.record_dir = o.record;
@@ -74,7 +76,9 @@ int run_sim(const SimOptions& o) {
   nlohmann::json report = {{"episodes", o.episodes},   {"successes", successes},
                            {"success_rate", rate},     {"sim_time_s", sim_time},
                            {"wall_time_s", wall},      {"scenario", scenario.name},
-                           {"policy", policy->name()}, {"episodes_detail", detail}};
+                           {"policy", policy->name()}, {"uses", policy->uses()},
+                           {"episodes_detail", detail}};
+  if (learned != nullptr) report["learned"] = learned->stats();
   if (expert != nullptr) {
     expert->flush_plot();
     report["grasp_alignment"] = grasp_alignment_report(expert->grasp_alignments());
@@ -108,7 +112,9 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
       ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "seed of the first episode")->capture_default_str();
   cmd->add_option("--policy", opts->policy,
-                  "scripted (ground-truth expert) or expert (visual servo on the wrist camera)")
+                  "scripted (ground-truth expert), expert (visual servo on the wrist camera) or "
+                  "MODEL_DIR (the learned policy: a model directory of vbc train, e.g. "
+                  "assets/models/default)")
       ->capture_default_str();
   cmd->add_option("--record", opts->record, "write the episodes as an episode dataset here");
   cmd->add_option("--video", opts->video, "write the scene camera of all episodes to this mp4");

@@ -12,6 +12,7 @@
 
 #include "vbc/app/atomic_file.hpp"
 #include "vbc/app/expert_policy.hpp"
+#include "vbc/app/learned_policy.hpp"
 #include "vbc/app/scripted_policy.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/policy/episode_writer.hpp"
@@ -24,12 +25,21 @@ namespace fs = std::filesystem;
 
 Policy::~Policy() = default;
 
+std::vector<std::string> Policy::uses() const {
+  std::vector<std::string> u;
+  if (uses_images()) u.emplace_back("cameras");
+  if (uses_ground_truth()) u.emplace_back("ground truth");
+  u.emplace_back("arm state and kinematics");
+  return u;
+}
+
 std::unique_ptr<Policy> make_policy(const std::string& name) {
-  // New policies (the control issue's "expert", a learned MODEL_DIR) add a branch here.
   if (name == "scripted") return std::make_unique<ScriptedPolicy>();
   if (name == "expert") return std::make_unique<ExpertPolicy>();
+  if (fs::is_directory(name)) return std::make_unique<LearnedPolicy>(name);
   throw std::invalid_argument("--policy = " + name +
-                              ". Violated constraint: a known policy (scripted, expert)");
+                              ". Violated constraint: a known policy (scripted, expert) or a "
+                              "model directory (model.json, model.onnx)");
 }
 
 namespace {
@@ -181,6 +191,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
   Observation obs;
   obs.arm = &world.arm();
   obs.cameras = &sc.cameras;
+  obs.e_M_tcp = truth.e_M_tcp;
   EpisodeResult result;
   result.seed = seed;
   bool done = false;

@@ -50,6 +50,9 @@ struct Observation {
   std::vector<cv::Mat> images;
   const std::vector<ScenarioCamera>* cameras = nullptr;
   std::vector<vpHomogeneousMatrix> w_M_c;  ///< pose of each camera now (wrist ones move)
+  /// The gripper TCP (between the pads) in the flange frame: the tool's calibration, constant,
+  /// given to every policy (as e_M_c is, through the arm).
+  vpHomogeneousMatrix e_M_tcp;
   const GroundTruth* truth = nullptr;      ///< null unless the policy uses ground truth
 };
 
@@ -81,6 +84,10 @@ class Policy {
     (void)tick;
     return uses_images();
   }
+  /// What the policy bases its decisions on, for the report, e.g. {"scene camera", "wrist
+  /// camera", "ground truth: phase and class"}. Default: from uses_images() and
+  /// uses_ground_truth().
+  virtual std::vector<std::string> uses() const;
   /// Called at the start of each episode.
   virtual void reset(const Scenario& scenario, std::uint64_t seed) = 0;
   virtual Action act(const Observation& obs) = 0;
@@ -133,8 +140,11 @@ class EpisodeRunner {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The built-in policies by name: "scripted" (ground truth, DLS inverse kinematics).
-/// @throws std::invalid_argument naming the policy and the known ones.
+/// The policies by name: "scripted" (ground truth, DLS inverse kinematics), "expert" (visual
+/// servo, ground-truth phase and class), or a model directory: the learned policy
+/// (learned_policy.hpp). New policies add a branch here.
+/// @throws std::invalid_argument naming the policy and the known ones; std::runtime_error for
+/// a model directory without a readable model.
 std::unique_ptr<Policy> make_policy(const std::string& name);
 
 }  // namespace vbc::app

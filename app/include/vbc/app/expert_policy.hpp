@@ -67,6 +67,10 @@ class ExpertPolicy : public Policy {
   std::string name() const override { return "expert"; }
   bool uses_ground_truth() const override { return true; }
   bool uses_images() const override { return true; }
+  std::vector<std::string> uses() const override {
+    return {"wrist camera: tags (visual servo)", "scene camera: tags (rough poses)",
+            "ground truth: phase and class", "arm state and kinematics"};
+  }
   /// The wrist camera every tick, the scene camera every scene_every ticks.
   bool wants_image(std::size_t camera, long tick) const override;
   /// @throws std::invalid_argument for an invalid config, a scenario without a wrist camera,

@@ -35,6 +35,9 @@ class ScriptedPolicy : public Policy {
   std::string name() const override { return "scripted"; }
   bool uses_ground_truth() const override { return true; }
   bool uses_images() const override { return false; }
+  std::vector<std::string> uses() const override {
+    return {"ground truth: object and bin poses, classes", "arm state and kinematics"};
+  }
   void reset(const Scenario& scenario, std::uint64_t seed) override;
   Action act(const Observation& obs) override;
 
