@@ -20,18 +20,6 @@ perception::TagMount mount(const sim::TagConfig& tag, const vpHomogeneousMatrix&
 
 }  // namespace
 
-// Offsets as sim/src/world.cpp draws the tags: 0.5 mm above an object's top face, 0.6 mm
-// above the table; a bin's tag two wall thicknesses plus 6 mm beyond its +x inner wall.
-vpHomogeneousMatrix object_M_tag(const sim::ObjectConfig& object) {
-  return vpHomogeneousMatrix(0, 0, sim::half_height(object) + 0.0005, 0, 0, 0);
-}
-
-vpHomogeneousMatrix bin_M_tag(const sim::BinConfig& b) {
-  const double off = 0.5 * b.inner_size[0] + 2 * b.wall_thickness + 0.006 +
-                     0.5 * b.tag.size * sim::tag_image_scale(b.tag.family);
-  return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
-}
-
 perception::SceneRegistry registry_from_scenario(const sim::SimConfig& cell) {
   perception::SceneRegistry r;
   r.world_tag = mount(cell.table.reference_tag,
@@ -41,7 +29,7 @@ perception::SceneRegistry registry_from_scenario(const sim::SimConfig& cell) {
     item.name = o.name;
     item.kind = perception::SceneItemKind::kObject;
     item.class_name = o.class_name;
-    item.tags.push_back(mount(o.tag, object_M_tag(o)));
+    item.tags.push_back(mount(o.tag, sim::object_M_tag(o)));
     r.items.push_back(item);
   }
   for (const sim::BinConfig& b : cell.bins) {
@@ -49,7 +37,7 @@ perception::SceneRegistry registry_from_scenario(const sim::SimConfig& cell) {
     item.name = b.name;
     item.kind = perception::SceneItemKind::kBin;
     for (const std::string& c : b.classes) item.class_name += (item.class_name.empty() ? "" : ",") + c;
-    item.tags.push_back(mount(b.tag, bin_M_tag(b)));
+    item.tags.push_back(mount(b.tag, sim::bin_M_tag(b)));
     r.items.push_back(item);
   }
   r.validate();

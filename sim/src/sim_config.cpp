@@ -1,4 +1,5 @@
 #include "vbc/sim/sim_config.hpp"
+#include "vbc/sim/tag_texture.hpp"
 
 #include <cmath>
 #include <set>
@@ -83,6 +84,16 @@ double half_height(const ObjectConfig& o) {
     case ObjectShape::kPen: return 0.5 * o.size[1];
   }
   return 0;
+}
+
+vpHomogeneousMatrix object_M_tag(const ObjectConfig& o) {
+  return vpHomogeneousMatrix(0, 0, half_height(o) + 0.0005, 0, 0, 0);
+}
+
+vpHomogeneousMatrix bin_M_tag(const BinConfig& b) {
+  const double off = 0.5 * b.inner_size[0] + 2 * b.wall_thickness + kBinTagGap +
+                     0.5 * b.tag.size * tag_image_scale(b.tag.family);
+  return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
 }
 
 double grasp_yaw(const ObjectConfig& o) {

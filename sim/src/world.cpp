@@ -599,7 +599,7 @@ void World::Impl::build_scene() {
     Constraint::Weld weld(matter.updMobilizedBody(tcp.body), tcp.B_X_L, free, Transform());
     weld.setDisabledByDefault(true);
     objects.push_back({free.getMobilizedBodyIndex(), weld});
-    add_tag(free.getMobilizedBodyIndex(), Transform(Vec3(0, 0, hh + 0.0005)), o.tag);
+    add_tag(free.getMobilizedBodyIndex(), to_simtk(object_M_tag(o)), o.tag);
   }
 
   for (const BinConfig& b : config.bins) {
@@ -618,8 +618,7 @@ void World::Impl::build_scene() {
                          DecorativeBrick(Vec3(hx, t, hz)).setColor(col));
     ground.addDecoration(G_X_K * Transform(Vec3(0, 0, 0.0002)),
                          DecorativeBrick(Vec3(hx, hy, 0.0002)).setColor(col * 0.8));
-    const double off = hx + 2 * t + 0.006 + 0.5 * b.tag.size * tag_image_scale(b.tag.family);
-    add_tag(GroundIndex, G_X_K * Transform(Vec3(off, 0, 0.0006)), b.tag);
+    add_tag(GroundIndex, G_X_K * to_simtk(bin_M_tag(b)), b.tag);
   }
 
   for (MobilizedBodyIndex i(0); i < matter.getNumBodies(); ++i) {

@@ -36,8 +36,9 @@ TEST(ScenarioRegistry, Sort3TagsAndMounts) {
   EXPECT_NEAR(r.items[0].tags[0].t_M_o[2][3], -0.0205, 1e-12);
   EXPECT_EQ(r.items[3].kind, perception::SceneItemKind::kBin);
   EXPECT_EQ(r.items[3].class_name, "box,cylinder");
-  // The bin's tag lies beyond its +x wall: half the inside, two walls, 6 mm, half the printed tag.
-  EXPECT_NEAR(r.items[3].tags[0].t_M_o[0][3], -(0.08 + 0.016 + 0.006 + 0.025), 1e-12);
+  // The bin's tag lies beyond its +x wall: half the inside, two walls, the 25 mm gap, half the
+  // printed tag.
+  EXPECT_NEAR(r.items[3].tags[0].t_M_o[0][3], -(0.08 + 0.016 + 0.025 + 0.025), 1e-12);
   const CameraFile c = scene_camera_file(s);
   EXPECT_EQ(c.width, 640u);
   EXPECT_DOUBLE_EQ(c.cam.get_px(), 560);

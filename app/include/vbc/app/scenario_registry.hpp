@@ -17,11 +17,6 @@ namespace vbc::app {
 /// them. @throws std::invalid_argument for an unknown tag family.
 perception::SceneRegistry registry_from_scenario(const sim::SimConfig& cell);
 
-/// The pose of a bin's tag in the bin frame (sim::World's bin builder).
-vpHomogeneousMatrix bin_M_tag(const sim::BinConfig& bin);
-/// The pose of an object's tag in the object frame (centred on its top face).
-vpHomogeneousMatrix object_M_tag(const sim::ObjectConfig& object);
-
 /// The intrinsics and image size of the scenario's first fixed camera.
 /// @throws std::invalid_argument if it has none.
 CameraFile scene_camera_file(const Scenario& scenario);

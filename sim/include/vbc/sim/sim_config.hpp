@@ -138,6 +138,14 @@ double half_height(const ObjectConfig& object);
 /// [rad], relative to the object's x (its tag's x): across the narrow side of a box or a pen,
 /// 0 for shapes that are round about z. Defined modulo pi.
 double grasp_yaw(const ObjectConfig& object);
+/// Where the world puts an object's tag: on its top face, in the object's frame.
+vpHomogeneousMatrix object_M_tag(const ObjectConfig& object);
+/// Where the world puts a bin's tag: on the table beyond the bin's +x wall, kBinTagGap from
+/// it (so the wall does not hide the tag's white border from a camera above the bin), in the
+/// bin's frame.
+vpHomogeneousMatrix bin_M_tag(const BinConfig& bin);
+inline constexpr double kBinTagGap = 0.025;  ///< [m] from the wall's outer face to the tag's
+                                              ///< white border
 /// The pose resting on the table at (x, y) with yaw about z [rad].
 vpHomogeneousMatrix rest_pose(const ObjectConfig& object, double x, double y, double yaw);
 
