@@ -12,3 +12,5 @@ vbc_add_gtest(e2e run LIBS vbc::app yaml-cpp nlohmann_json::nlohmann_json opencv
 add_dependencies(test_e2e_run vbc)
 vbc_add_gtest(e2e run_demo LIBS nlohmann_json::nlohmann_json opencv_videoio LABELS integration slow TIMEOUT 900)
 add_dependencies(test_e2e_run_demo vbc)
+vbc_add_gtest(e2e sim_learned LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+add_dependencies(test_e2e_sim_learned vbc)
