@@ -1,6 +1,7 @@
 #include "vbc/app/servo_driver.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 
 #include "vbc/perception/tag_family.hpp"
@@ -13,11 +14,7 @@ bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
   return d.id == t.id && d.family == perception::parse_tag_family(t.family);
 }
 
-vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) {
-  const double off = 0.5 * b.inner_size[0] + 2 * b.wall_thickness + 0.006 +
-                     0.5 * b.tag.size * sim::tag_image_scale(b.tag.family);
-  return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
-}
+vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) { return sim::bin_M_tag(b); }
 
 std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_t count) {
   std::vector<vpHomogeneousMatrix> slots;
@@ -40,6 +37,10 @@ control::SkillTask pick_place_task(const sim::ObjectConfig& object, const sim::B
   task.grasp_yaw = sim::grasp_yaw(object);         // across the narrow side (class data)
   task.grasp_offset = grasp_offset(object);
   task.place_height = sim::half_height(object) + 0.01;  // set down 1 cm above the bin floor
+  // held with TCP x along the object's axis at grasp_yaw (0 or a quarter turn)
+  const std::array<double, 3> e = sim::half_extents(object);
+  const bool turned = std::fabs(std::sin(task.grasp_yaw)) > 0.5;
+  task.held_half_extents = {turned ? e[1] : e[0], turned ? e[0] : e[1], e[2]};
   task.tag_M_place = k_M_bin_tag(bin).inverse() * k_M_slot;
   task.tag_M_place[2][3] = 0.0;
   return task;

@@ -121,11 +121,35 @@ vpHomogeneousMatrix PickPlaceSkill::transport_point() const {
   return t_M_p;
 }
 
+std::optional<PickPlaceSkill::ImageBox> PickPlaceSkill::held_object_image_box() const {
+  const std::array<double, 3>& e = task_.held_half_extents;
+  if (e[0] <= 0 || e[1] <= 0 || e[2] <= 0) return std::nullopt;
+  // The held object's box in the TCP frame: centred on the grasp point, which descend shifted
+  // grasp_offset toward the camera (see move_phase), so the centre lies that far the other way.
+  const double side = g_M_c_[1][3] < 0 ? -1.0 : 1.0;
+  const vpHomogeneousMatrix c_M_g = g_M_c_.inverse();
+  const vpCameraParameters& cam = bin_servo_.camera();
+  ImageBox box{HUGE_VAL, -HUGE_VAL, HUGE_VAL, -HUGE_VAL};
+  for (int k = 0; k < 8; ++k) {
+    vpPoint p((k & 1 ? 1 : -1) * e[0], -side * task_.grasp_offset + (k & 2 ? 1 : -1) * e[1],
+              (k & 4 ? 1 : -1) * e[2]);
+    p.track(c_M_g);
+    if (p.get_Z() <= config_.servo.min_depth) {
+      return ImageBox{-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};  // wraps the camera: all of it
+    }
+    const double u = cam.get_u0() + p.get_x() * cam.get_px(), v = cam.get_v0() + p.get_y() * cam.get_py();
+    box.u_lo = std::min(box.u_lo, u), box.u_hi = std::max(box.u_hi, u);
+    box.v_lo = std::min(box.v_lo, v), box.v_hi = std::max(box.v_hi, v);
+  }
+  return box;
+}
+
 double PickPlaceSkill::transport_yaw(const SkillObservation* obs) const {
   // Visibility score: how far toward the image border the bin tag's corners fall, relative
   // to the principal point (the image taken as 2 u0 x 2 v0); lower is better.
   const vpCameraParameters& cam = bin_servo_.camera();
   const double h = bin_servo_.config().tag_size / 2;
+  const std::optional<ImageBox> held = held_object_image_box();
   constexpr int kCandidates = 72;
   std::array<double, kCandidates> score{};
   double best = HUGE_VAL;
@@ -134,12 +158,24 @@ double PickPlaceSkill::transport_yaw(const SkillObservation* obs) const {
     const vpHomogeneousMatrix c_M_t =
         desired_tag_pose(config_.transport_height, transport_point(), yaw);
     double s = 0;
+    double u_lo = HUGE_VAL, u_hi = -HUGE_VAL, v_lo = HUGE_VAL, v_hi = -HUGE_VAL;
     for (vpPoint p : {vpPoint(-h, -h, 0), vpPoint(h, -h, 0), vpPoint(h, h, 0), vpPoint(-h, h, 0)}) {
       p.track(c_M_t);
       if (p.get_Z() <= config_.servo.min_depth) s = HUGE_VAL;
       const double du = std::fabs(p.get_x() * cam.get_px()) / cam.get_u0();
       const double dv = std::fabs(p.get_y() * cam.get_py()) / cam.get_v0();
       s = std::max(s, std::max(du, dv));
+      const double u = cam.get_u0() + p.get_x() * cam.get_px(), v = cam.get_v0() + p.get_y() * cam.get_py();
+      u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+    }
+    // The tag with its white border (an eighth of the black square each side) and as much
+    // again of margin must not touch the part of the image the held object covers.
+    if (held) {
+      const double pad = 0.25 * std::max(u_hi - u_lo, v_hi - v_lo);
+      if (u_hi + pad > held->u_lo && u_lo - pad < held->u_hi && v_hi + pad > held->v_lo &&
+          v_lo - pad < held->v_hi) {
+        s = HUGE_VAL;
+      }
     }
     score[static_cast<std::size_t>(i)] = s;
     best = std::min(best, s);

@@ -96,6 +96,16 @@ vpHomogeneousMatrix bin_M_tag(const BinConfig& b) {
   return vpHomogeneousMatrix(off, 0, 0.0006, 0, 0, 0);
 }
 
+std::array<double, 3> half_extents(const ObjectConfig& o) {
+  switch (o.shape) {
+    case ObjectShape::kBox: return {0.5 * o.size[0], 0.5 * o.size[1], 0.5 * o.size[2]};
+    case ObjectShape::kCylinder: return {0.5 * o.size[0], 0.5 * o.size[0], 0.5 * o.size[2]};
+    case ObjectShape::kSphere: return {0.5 * o.size[0], 0.5 * o.size[0], 0.5 * o.size[0]};
+    case ObjectShape::kPen: return {0.5 * o.size[0], 0.5 * o.size[1], 0.5 * o.size[1]};
+  }
+  return {0, 0, 0};
+}
+
 double grasp_yaw(const ObjectConfig& o) {
   switch (o.shape) {
     case ObjectShape::kBox: return o.size[1] < o.size[0] ? M_PI / 2 : 0.0;

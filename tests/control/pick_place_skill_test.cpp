@@ -6,6 +6,7 @@
 
 #include "vbc/control/pick_place_skill.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -275,7 +276,7 @@ TEST(PickPlaceSkill, DescendEndsOffsetTowardTheCameraAndPlaceAtItsHeight) {
   PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
   SkillTask task;
   task.grasp_height = -kBoxHeight / 2;
-  task.grasp_offset = 0.006;  // within the test cell's grasp tolerance (1 cm)
+  task.grasp_offset = 0.02;  // within the test cell's grasp tolerance (1 cm)
   task.place_height = 0.04;
   skill.set_task(task);
   Cell cell = standard_cell();
@@ -298,6 +299,41 @@ TEST(PickPlaceSkill, DescendEndsOffsetTowardTheCameraAndPlaceAtItsHeight) {
   EXPECT_NEAR(g_M_t_after_descend[1][3], 0.006, 1.5e-3);  // the tag is away from the camera
   EXPECT_NEAR(g_M_t_after_descend[0][3], 0.0, 1.5e-3);
   EXPECT_NEAR(k_M_g_after_place[2][3], 0.04, 3e-3);
+}
+
+// With the held object's size given, transport keeps the bin tag (and its white border) out of
+// the part of the wrist image the object covers: checked against the object's box projected here.
+TEST(PickPlaceSkill, TransportYawKeepsTheBinTagClearOfTheHeldObject) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillTask task;
+  task.grasp_height = -kBoxHeight / 2;
+  task.tag_M_place = vpHomogeneousMatrix(0.0, 0.09, 0.0, 0, 0, 0);
+  task.grasp_offset = 0.02;
+  task.held_half_extents = {0.017, 0.04, 0.017};  // a pen across the pads, 2 cm off-centre
+  const vpHomogeneousMatrix c_M_g = (kEMg.inverse() * kEMc).inverse();
+  double u_lo = HUGE_VAL, u_hi = -HUGE_VAL, v_lo = HUGE_VAL, v_hi = -HUGE_VAL;
+  for (int k = 0; k < 8; ++k) {  // the camera is at TCP y < 0: the pen's centre at y = +2 cm
+    vpPoint p((k & 1 ? 1 : -1) * 0.017, 0.02 + (k & 2 ? 1 : -1) * 0.04, (k & 4 ? 1 : -1) * 0.017);
+    p.track(c_M_g);
+    vpImagePoint ip;
+    vpMeterPixelConversion::convertPoint(test_camera(), p.get_x(), p.get_y(), ip);
+    u_lo = std::min(u_lo, ip.get_u()), u_hi = std::max(u_hi, ip.get_u());
+    v_lo = std::min(v_lo, ip.get_v()), v_hi = std::max(v_hi, ip.get_v());
+  }
+  auto clear_of_pen = [&](double yaw) {
+    vpHomogeneousMatrix t_M_p = task.tag_M_place;
+    for (unsigned i = 0; i < 3; ++i) t_M_p[i][3] *= skill.config().transport_fraction;
+    const TagView v = view(skill.desired_tag_pose(skill.config().transport_height, t_M_p, yaw), kBinTag * 1.25);
+    for (const vpImagePoint& p : v.corners_px) {
+      if (p.get_u() > u_lo && p.get_u() < u_hi && p.get_v() > v_lo && p.get_v() < v_hi) return false;
+    }
+    return v.visible;
+  };
+  skill.set_task(task);
+  EXPECT_TRUE(clear_of_pen(skill.transport_yaw()));
+  task.held_half_extents = {0, 0, 0};
+  skill.set_task(task);
+  EXPECT_FALSE(clear_of_pen(skill.transport_yaw()));  // the best view alone lands on the pen
 }
 
 TEST(PickPlaceSkill, RejectsABadTask) {

@@ -116,6 +116,10 @@ struct SkillTask {
   /// centre height plus a small clearance so that it is set down rather than dropped. Unset:
   /// place_drop below the transport height.
   std::optional<double> place_height;
+  /// Half sizes of the held object's bounding box along TCP x, y, z [m], centred on the
+  /// object (grasp_offset from the TCP). Transport keeps the bin tag out of the part of the
+  /// wrist image it covers. All zero (the default): not considered.
+  std::array<double, 3> held_half_extents{0.0, 0.0, 0.0};
 };
 
 /// The pick-and-place phase machine. Owns two VisualServo, hence neither copyable nor movable.
@@ -156,7 +160,8 @@ class PickPlaceSkill {
   /// wrist camera is off the approach axis: with the place point beside the tag a bad yaw puts
   /// the tag out of view. Candidates are those whose bin-tag corners fall within
   /// transport_view_slack of the best distance from the image border (the image taken as
-  /// 2 u0 x 2 v0). Given an observation with the bin tag's pose (its estimate or the skill's
+  /// 2 u0 x 2 v0), and, with the tag's white border, clear of the held object's image
+  /// (SkillTask::held_half_extents). Given an observation with the bin tag's pose (its estimate or the skill's
   /// last sighting) and the arm state, the candidate that turns the TCP least about its
   /// approach axis wins, rejecting those that would take the last joint (taken to turn the
   /// tool about that axis) within transport_joint_margin of its limits; otherwise the best view.
@@ -179,6 +184,12 @@ class PickPlaceSkill {
   /// malformed (then it holds).
   bool straight_move(const SkillObservation& obs, SkillCommand& out);
   void remember(const SkillObservation& obs);
+  /// A pixel rectangle of the wrist image.
+  struct ImageBox {
+    double u_lo, u_hi, v_lo, v_hi;
+  };
+  /// Where the held object (SkillTask::held_half_extents) shows in the wrist image, if given.
+  std::optional<ImageBox> held_object_image_box() const;
   /// The transport servo's point in the bin tag's frame: transport_fraction of the way to the
   /// place point.
   vpHomogeneousMatrix transport_point() const;

@@ -134,6 +134,8 @@ struct SimConfig {
 double footprint_radius(const ObjectConfig& object);
 /// Height of the object's top face above its centre when resting upright [m].
 double half_height(const ObjectConfig& object);
+/// Half sizes of the object's bounding box along its own x, y, z [m].
+std::array<double, 3> half_extents(const ObjectConfig& object);
 /// Yaw about the object's z of the axis along which a top-down gripper should close on it
 /// [rad], relative to the object's x (its tag's x): across the narrow side of a box or a pen,
 /// 0 for shapes that are round about z. Defined modulo pi.
