@@ -276,7 +276,7 @@ TEST(PickPlaceSkill, DescendEndsOffsetTowardTheCameraAndPlaceAtItsHeight) {
   PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
   SkillTask task;
   task.grasp_height = -kBoxHeight / 2;
-  task.grasp_offset = 0.02;  // within the test cell's grasp tolerance (1 cm)
+  task.grasp_offset = 0.006;  // within the test cell's grasp tolerance (1 cm)
   task.place_height = 0.04;
   skill.set_task(task);
   Cell cell = standard_cell();
