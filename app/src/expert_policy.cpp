@@ -21,14 +21,6 @@ using control::SkillStatus;
 
 namespace {
 
-vpImage<unsigned char> to_grey(const cv::Mat& image) {
-  cv::Mat g = image;
-  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  vpImage<unsigned char> I;
-  vpImageConvert::convert(g, I);
-  return I;
-}
-
 // ExpertConfig::plan: the bin of every object (-1 when unplanned) and the order of the steps.
 void apply_plan(const Scenario& scenario, const std::vector<ExpertConfig::PlanStep>& plan,
                 std::vector<int>* bin_of, std::vector<std::size_t>* order) {

@@ -24,18 +24,9 @@ using control::Phase;
 
 namespace {
 
-vpImage<unsigned char> to_grey(const cv::Mat& image) {
-  cv::Mat g = image;
-  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  vpImage<unsigned char> I;
-  vpImageConvert::convert(g, I);
-  return I;
-}
-
-// The object's pose from the tag on its top face (sim puts it half_height + 0.5 mm above the
-// centre, axes parallel to the object's).
+// The object's pose from the tag on its top face (where sim mounts it: sim::object_M_tag).
 vpHomogeneousMatrix object_from_tag(const sim::ObjectConfig& o, const vpHomogeneousMatrix& w_M_t) {
-  return w_M_t * vpHomogeneousMatrix(0, 0, -(sim::half_height(o) + 0.0005), 0, 0, 0);
+  return w_M_t * sim::object_M_tag(o).inverse();
 }
 
 bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_o) {

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <exception>
 
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
 #include "vbc/sim/tag_texture.hpp"
@@ -12,6 +15,14 @@ namespace vbc::app {
 
 bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
   return d.id == t.id && d.family == perception::parse_tag_family(t.family);
+}
+
+vpImage<unsigned char> to_grey(const cv::Mat& image) {
+  cv::Mat g = image;
+  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  vpImage<unsigned char> I;
+  vpImageConvert::convert(g, I);
+  return I;
 }
 
 vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) { return sim::bin_M_tag(b); }

@@ -15,8 +15,10 @@
 #include <optional>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpImage.h>
 
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/tag_detector.hpp"
@@ -27,6 +29,8 @@ namespace vbc::app {
 
 /// Whether a detection is the tag `tag` (same family and id).
 bool same_tag(const perception::TagDetection& detection, const sim::TagConfig& tag);
+/// A rendered BGR (or already grey) image as the grey image the tag detector takes.
+vpImage<unsigned char> to_grey(const cv::Mat& image);
 
 /// The bin tag's pose in the bin frame: on the table in front of the bin (sim/src/world.cpp, the
 /// bin builder), at x = half inner size + two wall thicknesses + 6 mm + half the printed tag.
