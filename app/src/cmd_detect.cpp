@@ -138,13 +138,7 @@ int run_detect(const DetectOptions& o) {
   std::size_t frame_index = 0, detections_total = 0, tracked_total = 0;
   std::vector<vpImagePoint> no_points;
   while (frames.next(&bgr, &source)) {
-    if (camera && camera->width > 0 &&
-        (static_cast<unsigned>(bgr.cols) != camera->width || static_cast<unsigned>(bgr.rows) != camera->height)) {
-      throw std::invalid_argument("frame " + std::to_string(frame_index) + " of '" + source + "' is " +
-                                  std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
-                                  " but the camera file is for " + std::to_string(camera->width) +
-                                  "x" + std::to_string(camera->height));
-    }
+    if (camera) check_frame_size(bgr, camera->width, camera->height, frame_index, source);
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
     vpImage<unsigned char> image;
     vpImageConvert::convert(grey, image);

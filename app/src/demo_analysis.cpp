@@ -173,12 +173,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   while (frames.next(&bgr, &source)) {
     const int frame = static_cast<int>(out.frames);
     const double t = frame / out.fps;
-    if (camera.width > 0 && (unsigned(bgr.cols) != camera.width || unsigned(bgr.rows) != camera.height)) {
-      throw std::invalid_argument("frame " + std::to_string(frame) + " of '" + video.string() + "' is " +
-                                  std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
-                                  " but the camera file is for " + std::to_string(camera.width) + "x" +
-                                  std::to_string(camera.height));
-    }
+    check_frame_size(bgr, camera.width, camera.height, static_cast<std::size_t>(frame), video.string());
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
     vpImage<unsigned char> image;
     vpImageConvert::convert(grey, image);

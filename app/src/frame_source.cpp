@@ -12,6 +12,17 @@
 
 namespace vbc::app {
 
+void check_frame_size(const cv::Mat& frame, unsigned width, unsigned height, std::size_t index,
+                      const std::string& source) {
+  if (width == 0 || (static_cast<unsigned>(frame.cols) == width && static_cast<unsigned>(frame.rows) == height)) {
+    return;
+  }
+  throw std::invalid_argument("frame " + std::to_string(index) + " of '" + source + "' is " +
+                              std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+                              " but the camera file is for " + std::to_string(width) + "x" +
+                              std::to_string(height));
+}
+
 namespace fs = std::filesystem;
 
 std::string lower_extension(const fs::path& p) {

@@ -126,12 +126,7 @@ int run_replay(const ReplayOptions& o) {
   std::unique_ptr<control::VisualServo> servo;
   while (frames.next(&bgr, &source)) {
     const double t = double(frame) / frames.fps();
-    if (camera.width > 0 && (unsigned(bgr.cols) != camera.width || unsigned(bgr.rows) != camera.height)) {
-      throw std::invalid_argument("frame " + std::to_string(frame) + " of '" + o.video.string() + "' is " +
-                                  std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
-                                  " but the camera file is for " + std::to_string(camera.width) + "x" +
-                                  std::to_string(camera.height));
-    }
+    check_frame_size(bgr, camera.width, camera.height, frame, o.video.string());
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
     vpImage<unsigned char> image;
     vpImageConvert::convert(grey, image);

@@ -26,6 +26,11 @@ std::string lower_extension(const std::filesystem::path& p);
 const std::set<std::string>& image_extensions();
 const std::set<std::string>& video_extensions();
 
+/// @throws std::invalid_argument "frame N of 'SOURCE' is WxH but the camera file is for WxH"
+/// when `frame` differs from the camera file's image size (width 0: the file gives none).
+void check_frame_size(const cv::Mat& frame, unsigned width, unsigned height, std::size_t index,
+                      const std::string& source);
+
 class FrameSource {
  public:
   /// @throws std::invalid_argument naming `input` when it is missing, an empty folder, a video
