@@ -6,6 +6,7 @@ vbc_add_component(control
     src/command_limits.cpp
     src/damped_inverse.cpp
     src/desired_pose.cpp
+    src/joint_homing.cpp
     src/phase.cpp
     src/pick_place_skill.cpp
     src/servo_config.cpp

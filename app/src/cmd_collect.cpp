@@ -1,5 +1,6 @@
 // `vbc collect`: records the visual-servo expert's episodes as an episode dataset (scene video,
-// frames.csv with the expert's phase as each frame's action label, episode.json), resumably.
+// with --wrist the wrist video too, frames.csv with the expert's phase as each frame's action
+// label, episode.json), resumably.
 
 #include <cstdint>
 #include <filesystem>
@@ -28,6 +29,7 @@ struct CollectOptions {
   fs::path out;
   std::string policy = "expert";
   std::string json;
+  bool wrist = false;
 };
 
 // Seeds whose episodes are already complete in the dataset (an interrupted collection left
@@ -57,6 +59,7 @@ int run_collect(const CollectOptions& o) {
   }
   RunOptions run;
   run.record_dir = o.out;
+  run.record_wrist = o.wrist;
   EpisodeRunner runner(scenario, run);
   nlohmann::json detail = nlohmann::json::array();
   int successes = 0;
@@ -95,6 +98,7 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--out", o->out, "dataset folder (created, or resumed: recorded seeds are skipped)")->required();
   cmd->add_option("--policy", o->policy, "the demonstrator: expert (visual servo) or scripted (ground truth)")
       ->check(CLI::IsMember({"expert", "scripted"}))->capture_default_str();
+  cmd->add_flag("--wrist", o->wrist, "also record the wrist camera (wrist.mp4 in each episode)");
   cmd->add_option("--json", o->json, "write a JSON report to FILE ('-' = stdout)");
   cmd->callback([o, &body] { body = [o] { return run_collect(*o); }; });
 }

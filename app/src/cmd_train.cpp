@@ -119,6 +119,10 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--roi-margin", o->cfg.roi_margin, "crop margin around the object's ROI, fraction of its side")
       ->capture_default_str();
   cmd->add_flag("--no-augment", o->no_augment, "train without augmentation");
+  cmd->add_option("--hue-jitter", o->cfg.augment.hue_deg,
+                  "augmentation: turn each crop's hue by up to this many degrees (180: any colour, "
+                  "so classes are told by shape)")
+      ->check(CLI::Range(0.0, 180.0))->capture_default_str();
   cmd->add_flag("--no-balance", o->no_balance, "no class-balancing loss weights");
   cmd->add_option("--threads", o->cfg.threads, "CPU threads (0 = all)")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "continue from the checkpoint of --out (or of an interrupted run)");

@@ -44,9 +44,9 @@ std::unique_ptr<Policy> make_policy(const std::string& name) {
 
 namespace {
 
-int first_fixed_camera(const Scenario& s) {
+int first_camera(const Scenario& s, bool on_wrist) {
   for (std::size_t i = 0; i < s.cameras.size(); ++i) {
-    if (!s.cameras[i].on_wrist) return int(i);
+    if (s.cameras[i].on_wrist == on_wrist) return int(i);
   }
   return -1;
 }
@@ -95,6 +95,7 @@ struct EpisodeRunner::Impl {
   fs::path video_temp;
   bool video_frames = false;
   int scene_camera = -1;
+  int wrist_camera = -1;  // recorded only with options.record_wrist
 
   sim::Renderer& ensure_renderer() {
     if (!renderer) renderer = std::make_unique<sim::Renderer>(scenario.render);
@@ -106,11 +107,18 @@ EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
     : impl_(std::make_unique<Impl>()) {
   impl_->scenario = std::move(scenario);
   impl_->options = std::move(options);
-  impl_->scene_camera = first_fixed_camera(impl_->scenario);
+  impl_->scene_camera = first_camera(impl_->scenario, false);
   if ((!impl_->options.video.empty() || !impl_->options.record_dir.empty()) &&
       impl_->scene_camera < 0) {
     throw std::invalid_argument("scenario '" + impl_->scenario.path +
                                 "': recording needs a fixed (scene) camera");
+  }
+  if (impl_->options.record_wrist && !impl_->options.record_dir.empty()) {
+    impl_->wrist_camera = first_camera(impl_->scenario, true);
+    if (impl_->wrist_camera < 0) {
+      throw std::invalid_argument("scenario '" + impl_->scenario.path +
+                                  "': --wrist needs a wrist camera (cameras[].mount: wrist)");
+    }
   }
   if (!impl_->options.video.empty()) {
     const fs::path& v = impl_->options.video;
@@ -177,6 +185,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     for (const auto& p : control::kPhaseNames) info.action_classes.emplace_back(p);
     info.fps = sc.control_rate;
     info.cameras.push_back(camera_spec(sc.cameras[m.scene_camera]));
+    if (m.wrist_camera >= 0) info.cameras.push_back(camera_spec(sc.cameras[m.wrist_camera]));
     info.source = "vbc sim --policy " + policy.name();
     policy::EpisodeInfo ep;
     ep.seed = seed;
@@ -206,7 +215,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     if (render) {
       const std::vector<sim::Visual> visuals = world.visuals();
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
-        const bool recorded = (record || want_video) && int(i) == m.scene_camera;
+        const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
+                              (record && int(i) == m.wrist_camera);
         if (!recorded && !policy.wants_image(i, tick)) continue;
         sim::CameraView view = sc.cameras[i].view;
         view.w_M_c = obs.w_M_c[i];
@@ -247,7 +257,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
           for (unsigned k = 0; k < 6; ++k) labels.v_c[k] = v_c[k];
         }
         labels.gripper = 1.0 - std::clamp(action.gripper / world.arm().gripper_max_opening(), 0.0, 1.0);
-        writer->add_frame(frame, labels);
+        writer->add_frame(frame, labels, m.wrist_camera >= 0 ? obs.images[m.wrist_camera] : cv::Mat());
       }
     }
     if (action.done) {

@@ -10,7 +10,6 @@
 #include <visp3/core/vpImageConvert.h>
 
 #include "vbc/app/servo_driver.hpp"
-#include "vbc/control/command_limits.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
 
@@ -110,11 +109,7 @@ struct ExpertPolicy::Episode {
   long ticks = 0;
   std::vector<ServoTraceSample> trace;
   bool plotted = false;
-  // Between objects the arm first returns to its start posture in joint space: steering
-  // straight from a bin to the next object could fold it into a posture it did not leave.
-  vpColVector q_home;
-  bool homing = false;
-  vpColVector qdot_home;  // the last homing command
+  std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
 };
 
 ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
@@ -125,11 +120,7 @@ ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
                                 std::to_string(config_.max_attempts) +
                                 ". Violated constraint: max_attempts >= 1");
   }
-  if (!(config_.home_gain > 0) || !(config_.home_tolerance > 0)) {
-    throw std::invalid_argument("ExpertConfig::home_gain = " + std::to_string(config_.home_gain) +
-                                ", home_tolerance = " + std::to_string(config_.home_tolerance) +
-                                ". Violated constraint: both > 0");
-  }
+  config_.home.validate();
   if (config_.scene_every < 1) {
     throw std::invalid_argument("ExpertConfig::scene_every = " +
                                 std::to_string(config_.scene_every) +
@@ -211,6 +202,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   for (const auto& b : cell.bins) add(b.tag.family);
   if (d.families.empty()) d.families.push_back(perception::TagFamily::k36h11);
   ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
+                                                      config_.skill.servo.max_joint_acceleration);
   ep_ = std::move(ep);
 }
 
@@ -260,7 +253,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         }
       }
     }
-    if (ep.ticks == 0) ep.q_home = arm->q();
+    if (ep.ticks == 0) ep.homing->set_home(arm->q());
     ++ep.ticks;
 
     // Phase (ground truth: held, dropped, placed) and the next object.
@@ -311,8 +304,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         ep.phase = Phase::kApproach;
         ep.attempts = 0;
         ep.last.reset();
-        ep.homing = ep.q_home.size() == arm->dof();
-        ep.qdot_home = arm->qdot();
+        ep.homing->start(arm->qdot());
       }
     }
     if (ep.finished) {
@@ -324,18 +316,10 @@ Action ExpertPolicy::act(const Observation& obs) {
     }
 
     const auto t = static_cast<std::size_t>(ep.target);
-    if (ep.homing) {
-      const vpColVector err = ep.q_home - arm->q();
-      const control::SkillConfig& sc = config_.skill;
-      if (err.getMaxValue() < config_.home_tolerance && -err.getMinValue() < config_.home_tolerance) {
-        ep.homing = false;
-      } else {
-        vpColVector qdot = config_.home_gain * err;
-        control::saturate_velocity(qdot, sc.servo.max_joint_velocity);
-        control::limit_acceleration(qdot, ep.qdot_home, sc.servo.max_joint_acceleration, period);
-        ep.qdot_home = qdot;
-        action.qdot = qdot;
-        action.gripper = sc.gripper_open;
+    if (ep.homing->active()) {
+      if (const auto qdot = ep.homing->tick(arm->q(), period)) {
+        action.qdot = *qdot;
+        action.gripper = config_.skill.gripper_open;
         action.phase = std::string(control::phase_name(Phase::kApproach));
         action.target_object = truth.objects[t].name;
         ep.trace.push_back({obs.t, Phase::kApproach, false, 0, 0, 0});

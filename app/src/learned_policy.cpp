@@ -48,6 +48,7 @@ void LearnedPolicyConfig::validate() const {
   if (scene_every < 1) fail("scene_every", scene_every, "scene_every >= 1");
   if (class_frames < 1) fail("class_frames", class_frames, "class_frames >= 1");
   if (!(give_up_s > 0)) fail("give_up_s", give_up_s, "give_up_s > 0");
+  home.validate();
 }
 
 struct LearnedPolicy::Model {
@@ -76,6 +77,7 @@ struct LearnedPolicy::Episode {
   std::unique_ptr<perception::TagDetector> detector;
   std::unique_ptr<PhaseDecider> decider;
   std::unique_ptr<ServoDriver> driver;
+  std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
   std::vector<Track> tracks;
   std::vector<std::optional<vpHomogeneousMatrix>> w_M_bin_tag;  // per bin, last seen
   std::vector<int> started_in_bin;
@@ -142,6 +144,8 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   for (const auto& b : cell.bins) add(b.tag.family);
   ep->detector = std::make_unique<perception::TagDetector>(d);
   ep->decider = std::make_unique<PhaseDecider>(config_.decider);
+  ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
+                                                      config_.skill.servo.max_joint_acceleration);
   ep->w_M_bin_tag.assign(cell.bins.size(), std::nullopt);
   ep->started_in_bin.assign(cell.bins.size(), 0);
   if (ep_) {
@@ -313,6 +317,7 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
                    1.0 / ep.scenario->control_rate);
   ep.decider->start_object();
+  ep.homing->start(obs.arm->qdot());  // at once home for the first object
   ep.target = best;
   ep.last.reset();
   ep.tcp_M_o.reset();
@@ -333,6 +338,7 @@ Action LearnedPolicy::act(const Observation& obs) {
     if (ep.ticks % config_.scene_every == 0 && scene < obs.images.size() && !obs.images[scene].empty()) {
       look(obs);
     }
+    if (ep.ticks == 0) ep.homing->set_home(arm->q());
     ++ep.ticks;
 
     if (!ep.finished && ep.target >= 0) {
@@ -365,6 +371,13 @@ Action LearnedPolicy::act(const Observation& obs) {
       return action;
     }
     if (ep.target < 0) return action;  // still classifying what the scene camera shows
+    if (ep.homing->active()) {
+      if (const auto qdot = ep.homing->tick(arm->q(), 1.0 / ep.scenario->control_rate)) {
+        action.qdot = *qdot;  // the skill waits: no command of it yet, so the phase stays
+        action.phase = std::string(control::phase_name(Phase::kApproach));
+        return action;
+      }
+    }
 
     const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
     const vpHomogeneousMatrix b_M_w = ep.scenario->sim.arm.w_M_b.inverse();

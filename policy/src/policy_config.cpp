@@ -59,6 +59,8 @@ void PolicyConfig::validate() const {
           augment.contrast, "0 <= augment.contrast < 1");
   require(augment.saturation >= 0.0 && augment.saturation < 1.0, "augment.saturation",
           augment.saturation, "0 <= augment.saturation < 1");
+  require(augment.hue_deg >= 0.0 && augment.hue_deg <= 180.0, "augment.hue_deg", augment.hue_deg,
+          "0 <= augment.hue_deg <= 180");
   require(epochs >= 1, "epochs", epochs, "epochs >= 1");
   require(batch >= 1, "batch", batch, "batch >= 1");
   require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -98,6 +99,21 @@ void to_planar_rgb(const cv::Mat& img, const Normalisation& norm, float* dst) {
   }
 }
 
+cv::Mat rotate_hue(const cv::Mat& image_bgr, double degrees) {
+  cv::Mat hsv;
+  cv::cvtColor(image_bgr, hsv, cv::COLOR_BGR2HSV_FULL);  // 8-bit hue over the full 0..255
+  const int shift = static_cast<int>(std::lround(degrees * 256.0 / 360.0));
+  cv::Mat lut(1, 256, CV_8U);
+  for (int h = 0; h < 256; ++h) lut.at<unsigned char>(h) = static_cast<unsigned char>(((h + shift) % 256 + 256) % 256);
+  std::vector<cv::Mat> planes;
+  cv::split(hsv, planes);
+  cv::LUT(planes[0], lut, planes[0]);
+  cv::merge(planes, hsv);
+  cv::Mat out;
+  cv::cvtColor(hsv, out, cv::COLOR_HSV2BGR_FULL);
+  return out;
+}
+
 cv::Mat augment(const cv::Mat& img, const AugmentConfig& cfg, std::uint64_t seed) {
   if (!cfg.enabled) return img;
   std::mt19937_64 rng(seed);
@@ -112,12 +128,14 @@ cv::Mat augment(const cv::Mat& img, const AugmentConfig& cfg, std::uint64_t seed
   const double brightness = uniform(-cfg.brightness, cfg.brightness) * 255.0;
   const double contrast = uniform(1.0 - cfg.contrast, 1.0 + cfg.contrast);
   const double saturation = uniform(1.0 - cfg.saturation, 1.0 + cfg.saturation);
+  const double hue = uniform(-cfg.hue_deg, cfg.hue_deg);  // drawn last: older draws unchanged
 
   cv::Mat out;
   cv::Mat M = cv::getRotationMatrix2D(cv::Point2f(img.cols / 2.0F, img.rows / 2.0F), angle, 1.0);
   M.at<double>(0, 2) += dx;
   M.at<double>(1, 2) += dy;
   cv::warpAffine(img, out, M, img.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  if (cfg.hue_deg > 0) out = rotate_hue(out, hue);
 
   cv::Mat f;
   out.convertTo(f, CV_32FC3);

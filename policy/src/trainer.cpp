@@ -35,7 +35,8 @@ json config_to_json(const PolicyConfig& c) {
           {"roi_margin", c.roi_margin},
           {"augment", {{"enabled", c.augment.enabled}, {"shift_px", c.augment.shift_px},
                        {"rotation_deg", c.augment.rotation_deg}, {"brightness", c.augment.brightness},
-                       {"contrast", c.augment.contrast}, {"saturation", c.augment.saturation}}},
+                       {"contrast", c.augment.contrast}, {"saturation", c.augment.saturation},
+                       {"hue_deg", c.augment.hue_deg}}},
           {"epochs", c.epochs}, {"batch", c.batch},
           {"optimizer", c.optimizer == Optimizer::kSgd ? "sgd" : "adam"},
           {"lr", c.lr}, {"momentum", c.momentum}, {"weight_decay", c.weight_decay},
@@ -57,6 +58,7 @@ PolicyConfig config_from_json(const json& j) {
   c.augment.brightness = a.at("brightness").get<double>();
   c.augment.contrast = a.at("contrast").get<double>();
   c.augment.saturation = a.at("saturation").get<double>();
+  c.augment.hue_deg = a.value("hue_deg", 0.0);  // absent in checkpoints before hue rotation
   c.epochs = j.at("epochs").get<int>();
   c.batch = j.at("batch").get<int>();
   c.optimizer = j.at("optimizer").get<std::string>() == "sgd" ? Optimizer::kSgd : Optimizer::kAdam;

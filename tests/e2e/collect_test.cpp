@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -85,6 +86,31 @@ TEST_F(CollectCli, RecordsEpisodesAndResumes) {
   EXPECT_EQ(report["recorded"].get<int>(), 1);
   EXPECT_EQ(report["episodes_detail"][0]["seed"].get<int>(), 9);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "data" / "episodes"), fs::directory_iterator{}), 3);
+}
+
+// --wrist: the wrist camera's video beside the scene's, one frame per labelled row, at the
+// wrist camera's size from sort3.yaml (320 x 240), listed in dataset.json.
+TEST_F(CollectCli, WristVideoBesideTheSceneVideo) {
+  const auto r = run_command(collect(1) + " --wrist");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(std::ifstream(dir_ / "data" / "dataset.json"));
+  ASSERT_EQ(info["cameras"].size(), 2U) << info.dump();
+  EXPECT_EQ(info["cameras"][1]["name"], "wrist");
+  EXPECT_EQ(info["cameras"][1]["width_px"], 320);
+  const fs::path episode = fs::directory_iterator(dir_ / "data" / "episodes")->path();
+  std::ifstream csv(episode / "frames.csv");
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(csv, line)) ++rows;
+  cv::VideoCapture wrist((episode / "wrist.mp4").string());
+  ASSERT_TRUE(wrist.isOpened());
+  EXPECT_EQ(static_cast<int>(wrist.get(cv::CAP_PROP_FRAME_COUNT)), rows);
+  cv::Mat frame;
+  ASSERT_TRUE(wrist.read(frame));
+  EXPECT_EQ(frame.cols, 320);
+  EXPECT_EQ(frame.rows, 240);
+  // The wrist camera looks down at the table: a lit image, not an empty one.
+  EXPECT_GT(cv::mean(frame)[0], 20.0);
 }
 
 TEST_F(CollectCli, BadScenarioIsAClearError) {

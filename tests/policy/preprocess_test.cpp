@@ -1,6 +1,8 @@
 #include "vbc/policy/preprocess.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -74,6 +76,34 @@ TEST(Augment, DeterministicPerSeedAndIdentityWhenDisabled) {
   const double dx = a1.m10 / a1.m00 - a0.m10 / a0.m00;
   EXPECT_LE(std::abs(dx), cfg.shift_px + 1e-9);
   EXPECT_NEAR(dx, std::round(dx), 1e-9);
+}
+
+// Analytic: a third of a turn takes pure red to pure green and green to blue; grey has no hue.
+TEST(Augment, HueRotationTurnsPrimariesAndKeepsGrey) {
+  cv::Mat img(4, 3, CV_8UC3);
+  img.col(0).setTo(cv::Scalar(0, 0, 255));    // red (BGR)
+  img.col(1).setTo(cv::Scalar(0, 255, 0));    // green
+  img.col(2).setTo(cv::Scalar(128, 128, 128));  // grey
+  const cv::Mat turned = rotate_hue(img, 120.0);
+  const cv::Vec3b red_to = turned.at<cv::Vec3b>(0, 0), green_to = turned.at<cv::Vec3b>(0, 1);
+  const cv::Vec3b grey_to = turned.at<cv::Vec3b>(0, 2);
+  EXPECT_LE(red_to[2], 8);  EXPECT_GE(red_to[1], 247); EXPECT_LE(red_to[0], 8);    // green
+  EXPECT_LE(green_to[1], 8); EXPECT_GE(green_to[0], 247); EXPECT_LE(green_to[2], 8);  // blue
+  EXPECT_EQ(grey_to, cv::Vec3b(128, 128, 128));
+  // A full turn is the identity, up to the 8-bit hue's rounding.
+  EXPECT_LE(cv::norm(rotate_hue(img, 360.0), img, cv::NORM_INF), 2.0);
+}
+
+TEST(Augment, HueJitterChangesColourOnlyWhenAsked) {
+  cv::Mat img(16, 16, CV_8UC3, cv::Scalar(40, 40, 200));
+  AugmentConfig cfg;
+  cfg.shift_px = 0;
+  cfg.rotation_deg = cfg.brightness = cfg.contrast = cfg.saturation = 0.0;
+  EXPECT_EQ(cv::norm(augment(img, cfg, 5), img, cv::NORM_INF), 0.0);  // hue_deg 0: untouched
+  cfg.hue_deg = 180.0;
+  double moved = 0;
+  for (std::uint64_t seed = 0; seed < 8; ++seed) moved = std::max(moved, cv::norm(augment(img, cfg, seed), img, cv::NORM_INF));
+  EXPECT_GT(moved, 60.0);  // some draw turned the red far round the wheel
 }
 
 }  // namespace

@@ -117,6 +117,7 @@ struct EpisodeResult {
 /// Options of a run.
 struct RunOptions {
   std::filesystem::path record_dir;  ///< if set: an episode dataset (policy::EpisodeWriter)
+  bool record_wrist = false;         ///< the dataset also gets the wrist camera (wrist.mp4)
   std::filesystem::path video;       ///< if set: one scene-camera video of all episodes (mp4)
 };
 

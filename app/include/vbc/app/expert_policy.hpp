@@ -20,6 +20,7 @@
 
 #include "vbc/app/episode_runner.hpp"
 #include "vbc/app/servo_plot.hpp"
+#include "vbc/control/joint_homing.hpp"
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/tag_detector.hpp"
 
@@ -31,11 +32,10 @@ struct ExpertConfig {
   perception::TagDetectorConfig detector;  ///< families are taken from the scenario
   int max_attempts = 3;       ///< tries per object (a failed phase restarts it)
   int scene_every = 15;       ///< re-detect in the scene camera every this many ticks
-  /// Between objects the arm returns to its start posture in joint space (P gain [1/s],
-  /// within the skill's velocity and acceleration limits) until every joint is this close
-  /// [rad]: steering straight from a bin to the next object could fold the arm.
-  double home_gain = 3.0;
-  double home_tolerance = 0.05;
+  /// Between objects the arm returns to its start posture in joint space, within the skill's
+  /// velocity and acceleration limits: steering straight from a bin to the next object could
+  /// fold the arm.
+  control::JointHomingConfig home;
   /// One step of an explicit plan: put the object of this name into the bin of this name.
   struct PlanStep {
     std::string object, bin;

@@ -30,6 +30,7 @@
 
 #include "vbc/app/episode_runner.hpp"
 #include "vbc/app/phase_decider.hpp"
+#include "vbc/control/joint_homing.hpp"
 #include "vbc/control/skill_config.hpp"
 #include "vbc/perception/tag_detector.hpp"
 
@@ -39,6 +40,8 @@ struct LearnedPolicyConfig {
   control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
   perception::TagDetectorConfig detector;  ///< families are taken from the scenario
   PhaseDeciderConfig decider;              ///< the CNN phase vote and the skill's completion
+  /// Between objects the arm returns to its start posture in joint space (as the expert).
+  control::JointHomingConfig home;
   int scene_every = 3;      ///< look at the scene camera every this many ticks (>= 1)
   int class_frames = 5;     ///< classified scene frames before an object's class is settled
   double give_up_s = 5.0;   ///< done when no object tag was seen for this long [s]

@@ -28,6 +28,10 @@ struct AugmentConfig {
   double brightness = 0.15;     ///< additive, fraction of full scale, uniform in [-b, b]
   double contrast = 0.15;       ///< multiplicative, uniform in [1 - c, 1 + c]
   double saturation = 0.15;     ///< blend with grey, uniform in [1 - s, 1 + s]
+  /// Hue rotation, uniform in [-h, h] degrees. 0 (default) keeps the demonstrations' colours;
+  /// 180 draws any hue, so the object head must tell classes by shape: for objects whose
+  /// colours differ from the demonstrations' (sort3_variant).
+  double hue_deg = 0.0;
 };
 
 enum class Optimizer { kAdam, kSgd };

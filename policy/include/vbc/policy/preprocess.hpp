@@ -39,8 +39,13 @@ Normalisation compute_normalisation(const std::vector<cv::Mat>& images_bgr);
 /// must hold 3 * rows * cols floats.
 void to_planar_rgb(const cv::Mat& image_bgr, const Normalisation& norm, float* dst);
 
+/// `image_bgr` (8-bit) with every pixel's hue turned by `degrees` (red to green at +120),
+/// saturation and value kept.
+cv::Mat rotate_hue(const cv::Mat& image_bgr, double degrees);
+
 /// One random augmentation of `image_bgr` drawn from `seed` (same seed, same output): shift by
-/// up to shift_px (replicated border), rotation, brightness, contrast and saturation jitter.
+/// up to shift_px (replicated border), rotation, hue rotation (hue_deg), brightness, contrast
+/// and saturation jitter.
 /// Returns the image unchanged when `config.enabled` is false.
 cv::Mat augment(const cv::Mat& image_bgr, const AugmentConfig& config, std::uint64_t seed);
 
