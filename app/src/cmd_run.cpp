@@ -45,6 +45,8 @@ struct RunCliOptions {
   bool no_execute = false;
   bool replay = false;
   std::string export_inputs;
+  int threads = 2;        // tag detector threads on the demonstration video
+  int rollout_every = 2;  // rollout.mp4 gets every this many control ticks
 };
 
 double round_to(double v, double step) { return std::round(v / step) * step; }
@@ -131,8 +133,10 @@ int run_demo(const RunCliOptions& o) {
   const fs::path out(o.out);
   fs::create_directories(out);
 
+  DemoAnalysisConfig analysis;
+  analysis.threads = o.threads;
   const DemoAnalysis demo = analyse_demo(o.video, camera, registry, scenario, match,
-                                         model ? &*model : nullptr, out / "annotated.mp4");
+                                         model ? &*model : nullptr, out / "annotated.mp4", analysis);
   check_video_matches(demo, registry, o);
   std::vector<ObjectTrack> tracks;
   for (const DemoObject& d : demo.objects) tracks.push_back(d.track);
@@ -156,6 +160,7 @@ int run_demo(const RunCliOptions& o) {
     const Scenario exec = execution_scenario(scenario, match, demo.start);
     ImitationOptions io;
     io.rollout_video = out / "rollout.mp4";
+    io.rollout_every = o.rollout_every;
     io.wrist_video = out / "wrist.mp4";
     io.servo_plot = out / "servo.png";
     spdlog::info("run: executing {} step(s) in simulation", task.steps.size());
@@ -289,6 +294,12 @@ void add_run_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--out", o->out, "output folder: report.json, annotated.mp4, rollout.mp4, servo.png")
       ->capture_default_str();
   cmd->add_option("--json", o->json_path, "also write the report to FILE ('-' = stdout)");
+  cmd->add_option("--threads", o->threads, "tag detector threads on the demonstration video")
+      ->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--rollout-every", o->rollout_every,
+                  "rollout.mp4 gets every N-th control tick (2: 15 fps at 30 Hz; each 640x480 frame "
+                  "costs a render)")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_flag("--no-execute", o->no_execute, "perceive and extract the task only, do not simulate");
   cmd->add_flag("--replay", o->replay,
                 "wrist-camera video: per frame, the decisions and commands the policy would send "

@@ -120,6 +120,10 @@ EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
                                   "': --wrist needs a wrist camera (cameras[].mount: wrist)");
     }
   }
+  if (impl_->options.video_every < 1) {
+    throw std::invalid_argument("RunOptions::video_every = " + std::to_string(impl_->options.video_every) +
+                                ". Violated constraint: video_every >= 1");
+  }
   if (!impl_->options.video.empty()) {
     const fs::path& v = impl_->options.video;
     if (v.has_parent_path() && !fs::is_directory(v.parent_path())) {
@@ -129,7 +133,8 @@ EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
     const sim::CameraView& view = impl_->scenario.cameras[impl_->scene_camera].view;
     impl_->video_temp = temporary_sibling(v);
     impl_->video.open(impl_->video_temp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                      impl_->scenario.control_rate, cv::Size(int(view.width), int(view.height)));
+                      impl_->scenario.control_rate / impl_->options.video_every,
+                      cv::Size(int(view.width), int(view.height)));
     if (!impl_->video.isOpened()) {
       throw std::runtime_error("--video " + v.string() + ": OpenCV cannot open an mp4 writer");
     }
@@ -166,8 +171,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
   policy.reset(sc, seed);
 
   const bool record = !m.options.record_dir.empty();
-  const bool want_video = m.video.isOpened();
-  const bool render = policy.uses_images() || record || want_video;
+  const bool video_open = m.video.isOpened();
+  const bool render = policy.uses_images() || record || video_open;
   if (render) m.ensure_renderer().set_config(render_config);
 
   GroundTruth truth;
@@ -212,6 +217,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
       obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
     }
     obs.images.assign(sc.cameras.size(), cv::Mat());
+    const bool want_video = video_open && tick % m.options.video_every == 0;
     if (render) {
       const std::vector<sim::Visual> visuals = world.visuals();
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {

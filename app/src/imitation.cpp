@@ -101,6 +101,7 @@ ImitationResult imitate(const Scenario& scenario, const std::vector<DemoStep>& s
   }
   RunOptions run;
   run.video = options.rollout_video;
+  run.video_every = options.rollout_every;
   ImitationResult result;
   {
     TracedPolicy traced(expert, options.wrist_video);

@@ -119,6 +119,9 @@ struct RunOptions {
   std::filesystem::path record_dir;  ///< if set: an episode dataset (policy::EpisodeWriter)
   bool record_wrist = false;         ///< the dataset also gets the wrist camera (wrist.mp4)
   std::filesystem::path video;       ///< if set: one scene-camera video of all episodes (mp4)
+  /// The video gets every this many ticks (its frame rate: control_rate / video_every); a
+  /// 640x480 render costs about 9 ms of CPU on llvmpipe, as much as the physics of a tick.
+  int video_every = 1;
 };
 
 /// Runs episodes of one scenario. Rendering happens only when the policy uses images or a

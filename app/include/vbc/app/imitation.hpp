@@ -18,6 +18,7 @@ namespace vbc::app {
 struct ImitationOptions {
   ExpertConfig expert;                 ///< its plan is replaced by the steps
   std::filesystem::path rollout_video; ///< scene camera during the execution (mp4), optional
+  int rollout_every = 1;               ///< ... every this many control ticks (>= 1)
   std::filesystem::path wrist_video;   ///< wrist camera during the execution (mp4), optional
   std::filesystem::path servo_plot;    ///< the expert's servo error curves (PNG), optional
 };
