@@ -10,22 +10,25 @@
 # Environment (defaults in brackets):
 #   VBC_BUILD_DIR [build]        where bin/vbc is
 #   WORK [<build>/default-model] data sets, the full model directory, reports
-#   DEMONSTRATOR [scripted]      scripted (ground truth) or expert (visual servo)
+#   DEMONSTRATOR [expert]        expert (visual servo) or scripted (ground truth)
 #   EPISODES [24]  TEST_EPISODES [4]  JOBS [2] parallel collectors
 #   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]
+#   HUE [180]                    hue-rotation augmentation in degrees (180: classes by shape,
+#                                not colour, so the model carries over to sort3_variant)
 # Run it under `nice` on a shared machine; about 30 minutes on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
 vbc="$root/$build_dir/bin/vbc"
 work="${WORK:-$root/$build_dir/default-model}"
-demonstrator="${DEMONSTRATOR:-scripted}"
+demonstrator="${DEMONSTRATOR:-expert}"
 episodes="${EPISODES:-24}"
 test_episodes="${TEST_EPISODES:-4}"
 jobs="${JOBS:-2}"
 epochs="${EPOCHS:-8}"
 input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
+hue="${HUE:-180}"
 scenario="$root/assets/scenarios/sort3.yaml"
 dest="$root/assets/models/default"
 train_seed=1000
@@ -59,7 +62,7 @@ collect "$work/test-data" "$test_seed" "$test_episodes"
 echo "training the fast preset ($epochs epochs, ${input_size}x$input_size)"
 rm -rf "$work/model"
 "$vbc" train --data "$work/train-data" --format episodes --arch fast --input-size "$input_size" \
-  --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --out "$work/model" >"$work/train.log" 2>&1 || true
+  --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --hue-jitter "$hue" --out "$work/model" >"$work/train.log" 2>&1 || true
 grep -aE '^(epoch [0-9]+/[0-9]+:|trained|  validation)' "$work/train.log" || true
 [[ -f "$work/model/model.onnx" ]] || { echo "training failed: see $work/train.log" >&2; exit 1; }
 

@@ -133,15 +133,13 @@ int run_detect(const DetectOptions& o) {
   // --- frames --------------------------------------------------------------------------------
   std::optional<ProgressBar> progress;
   if (!frames.is_single_image()) progress.emplace("detect", frames.total());
-  cv::Mat bgr, grey;
+  cv::Mat bgr;
   std::string source;
   std::size_t frame_index = 0, detections_total = 0, tracked_total = 0;
   std::vector<vpImagePoint> no_points;
   while (frames.next(&bgr, &source)) {
     if (camera) check_frame_size(bgr, camera->width, camera->height, frame_index, source);
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    vpImage<unsigned char> image;
-    vpImageConvert::convert(grey, image);
+    const vpImage<unsigned char> image = to_grey(bgr);
     const auto detections = detector.detect(image);
     const auto tracked = tracker.update(image, detections);
 

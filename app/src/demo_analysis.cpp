@@ -168,15 +168,13 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   std::set<std::string> unknown;
   std::optional<vpHomogeneousMatrix> c_M_w;
   ProgressBar bar("perceive", frames.total());
-  cv::Mat bgr, grey;
+  cv::Mat bgr;
   std::string source;
   while (frames.next(&bgr, &source)) {
     const int frame = static_cast<int>(out.frames);
     const double t = frame / out.fps;
     check_frame_size(bgr, camera.width, camera.height, static_cast<std::size_t>(frame), video.string());
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    vpImage<unsigned char> image;
-    vpImageConvert::convert(grey, image);
+    const vpImage<unsigned char> image = to_grey(bgr);
     const vp::TrackerFrame tracked = tracker.update(image, detector.detect(image));
     std::vector<vp::TagObservation> observations;
     for (const vp::TrackedTag& tag : tracked.tags) {

@@ -7,12 +7,12 @@
 #include <stdexcept>
 
 #include <opencv2/videoio.hpp>
-#include <visp3/core/vpMeterPixelConversion.h>
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
 #include "vbc/app/atomic_file.hpp"
 #include "vbc/app/expert_policy.hpp"
 #include "vbc/app/learned_policy.hpp"
+#include "vbc/app/object_roi.hpp"
 #include "vbc/app/scripted_policy.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/policy/episode_writer.hpp"
@@ -61,28 +61,6 @@ policy::CameraSpec camera_spec(const ScenarioCamera& c) {
   s.u0 = c.view.cam.get_u0();
   s.v0 = c.view.cam.get_v0();
   return s;
-}
-
-// Image region of an object's bounding box in a camera, clipped to the image.
-cv::Rect project_box(const sim::ObjectConfig& o, const vpHomogeneousMatrix& w_M_o,
-                     const sim::CameraView& view) {
-  const double r = sim::footprint_radius(o), h = sim::half_height(o);
-  const vpHomogeneousMatrix c_M_o = view.w_M_c.inverse() * w_M_o;
-  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-  for (int k = 0; k < 8; ++k) {
-    const vpColVector p = c_M_o * vpColVector({(k & 1 ? r : -r), (k & 2 ? r : -r),
-                                               (k & 4 ? h : -h), 1.0});
-    if (p[2] <= 1e-3) return {};
-    double u = 0, v = 0;
-    vpMeterPixelConversion::convertPoint(view.cam, p[0] / p[2], p[1] / p[2], u, v);
-    u0 = std::min(u0, u);
-    v0 = std::min(v0, v);
-    u1 = std::max(u1, u);
-    v1 = std::max(v1, v);
-  }
-  const cv::Rect box(cv::Point(int(std::floor(u0)), int(std::floor(v0))),
-                     cv::Point(int(std::ceil(u1)), int(std::ceil(v1))));
-  return box & cv::Rect(0, 0, int(view.width), int(view.height));
 }
 
 }  // namespace
@@ -252,7 +230,9 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
         for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
           if (cfg.objects[i].name != action.target_object) continue;
           labels.target_class = cfg.objects[i].class_name;
-          labels.roi_px = project_box(cfg.objects[i], world.w_M_o(i), sc.cameras[m.scene_camera].view);
+          const sim::CameraView& view = sc.cameras[m.scene_camera].view;
+          labels.roi_px = project_object_box(cfg.objects[i], view.w_M_c.inverse() * world.w_M_o(i), view.cam,
+                                             cv::Size(int(view.width), int(view.height)));
         }
         const vpColVector q = world.arm().q(), dq = world.arm().qdot();
         labels.q.assign(q.data, q.data + q.size());

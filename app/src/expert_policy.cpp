@@ -9,6 +9,7 @@
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImageConvert.h>
 
+#include "vbc/app/frame_source.hpp"
 #include "vbc/app/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -184,11 +185,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
     for (std::size_t i = 0; i < cell.objects.size(); ++i) {
       if (ep->bin_of[i] == static_cast<int>(b)) mine.push_back(i);
     }
-    const double pitch = cell.bins[b].inner_size[1] / static_cast<double>(std::max<std::size_t>(mine.size(), 1));
-    for (std::size_t j = 0; j < mine.size(); ++j) {
-      const double y = (static_cast<double>(j) - 0.5 * static_cast<double>(mine.size() - 1)) * pitch;
-      ep->k_M_slot[mine[j]] = vpHomogeneousMatrix(0, y, 0, 0, 0, 0);
-    }
+    const std::vector<vpHomogeneousMatrix> slots = bin_slots(cell.bins[b], mine.size());
+    for (std::size_t j = 0; j < mine.size(); ++j) ep->k_M_slot[mine[j]] = slots[j];
   }
   ep->handled.assign(cell.objects.size(), false);
   for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;

@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <visp3/core/vpImageConvert.h>
 
 namespace vbc::app {
 
@@ -41,6 +43,14 @@ const std::set<std::string>& video_extensions() {
   static const std::set<std::string> e = {".mp4", ".avi", ".mov", ".mkv",
                                           ".webm", ".m4v", ".mpg", ".mpeg"};
   return e;
+}
+
+vpImage<unsigned char> to_grey(const cv::Mat& image) {
+  cv::Mat grey = image;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  vpImage<unsigned char> I;
+  vpImageConvert::convert(grey, I);
+  return I;
 }
 
 FrameSource::FrameSource(const fs::path& input) : input_(input) {

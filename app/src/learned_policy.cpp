@@ -12,6 +12,7 @@
 #include <visp3/core/vpImageConvert.h>
 
 #include "vbc/app/class_bins.hpp"
+#include "vbc/app/frame_source.hpp"
 #include "vbc/app/object_roi.hpp"
 #include "vbc/app/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
@@ -386,7 +387,7 @@ Action LearnedPolicy::act(const Observation& obs) {
     const auto b = static_cast<std::size_t>(ep.classes.bin[static_cast<std::size_t>(t.cls())]);
     const sim::BinConfig& bin = ep.scenario->sim.bins[b];
     // The bin tag as last seen by the scene camera, else where the scenario puts it.
-    b_M_bin = b_M_w * (ep.w_M_bin_tag[b] ? *ep.w_M_bin_tag[b] : bin.w_M_k * k_M_bin_tag(bin));
+    b_M_bin = b_M_w * (ep.w_M_bin_tag[b] ? *ep.w_M_bin_tag[b] : bin.w_M_k * sim::bin_M_tag(bin));
 
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;

@@ -117,7 +117,7 @@ int run_replay(const ReplayOptions& o) {
   std::ostream& out = file ? file->stream() : std::cout;
   FrameSource frames(o.video);
   ProgressBar bar("replay", frames.total());
-  cv::Mat bgr, grey;
+  cv::Mat bgr;
   std::string source;
   std::size_t frame = 0, with_tags = 0, with_command = 0;
   std::optional<std::size_t> target;  // index into match.objects
@@ -127,9 +127,7 @@ int run_replay(const ReplayOptions& o) {
   while (frames.next(&bgr, &source)) {
     const double t = double(frame) / frames.fps();
     check_frame_size(bgr, camera.width, camera.height, frame, o.video.string());
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    vpImage<unsigned char> image;
-    vpImageConvert::convert(grey, image);
+    const vpImage<unsigned char> image = to_grey(bgr);
     const vp::TrackerFrame tracked = tracker.update(image, detector.detect(image));
     std::vector<vp::TagObservation> observations;
     json tags = json::array();

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <exception>
 
-#include <opencv2/imgproc.hpp>
-#include <visp3/core/vpImageConvert.h>
 
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -16,16 +14,6 @@ namespace vbc::app {
 bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
   return d.id == t.id && d.family == perception::parse_tag_family(t.family);
 }
-
-vpImage<unsigned char> to_grey(const cv::Mat& image) {
-  cv::Mat g = image;
-  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  vpImage<unsigned char> I;
-  vpImageConvert::convert(g, I);
-  return I;
-}
-
-vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& b) { return sim::bin_M_tag(b); }
 
 std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_t count) {
   std::vector<vpHomogeneousMatrix> slots;
@@ -52,7 +40,7 @@ control::SkillTask pick_place_task(const sim::ObjectConfig& object, const sim::B
   const std::array<double, 3> e = sim::half_extents(object);
   const bool turned = std::fabs(std::sin(task.grasp_yaw)) > 0.5;
   task.held_half_extents = {turned ? e[1] : e[0], turned ? e[0] : e[1], e[2]};
-  task.tag_M_place = k_M_bin_tag(bin).inverse() * k_M_slot;
+  task.tag_M_place = sim::bin_M_tag(bin).inverse() * k_M_slot;
   task.tag_M_place[2][3] = 0.0;
   return task;
 }

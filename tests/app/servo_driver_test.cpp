@@ -32,10 +32,10 @@ TEST(ServoDriver, TheTaskComesFromTheShapeAndTheBin) {
   ASSERT_TRUE(task.place_height.has_value());
   EXPECT_NEAR(*task.place_height, 0.027, 1e-12);  // 1 cm above the bin floor
   // The place point is the slot, seen from the bin tag in front of the bin, at tag level.
-  const vpHomogeneousMatrix k_M_place = k_M_bin_tag(bin) * task.tag_M_place;
+  const vpHomogeneousMatrix k_M_place = sim::bin_M_tag(bin) * task.tag_M_place;
   EXPECT_NEAR(k_M_place[0][3], 0.0, 1e-12);
   EXPECT_NEAR(k_M_place[1][3], 0.04, 1e-12);
-  EXPECT_GT(k_M_bin_tag(bin)[0][3], 0.5 * bin.inner_size[0]);  // in front of the wall
+  EXPECT_GT(sim::bin_M_tag(bin)[0][3], 0.5 * bin.inner_size[0]);  // in front of the wall
 
   sim::ObjectConfig box;  // round about z or square: held centred
   EXPECT_EQ(grasp_offset(box), 0.0);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <visp3/core/vpImage.h>
 
 namespace cv {
 class VideoCapture;
@@ -30,6 +31,9 @@ const std::set<std::string>& video_extensions();
 /// when `frame` differs from the camera file's image size (width 0: the file gives none).
 void check_frame_size(const cv::Mat& frame, unsigned width, unsigned height, std::size_t index,
                       const std::string& source);
+
+/// A BGR (or already grey) frame as the grey image the tag detector takes.
+vpImage<unsigned char> to_grey(const cv::Mat& image);
 
 class FrameSource {
  public:

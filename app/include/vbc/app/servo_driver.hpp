@@ -15,10 +15,8 @@
 #include <optional>
 #include <vector>
 
-#include <opencv2/core/mat.hpp>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/core/vpImage.h>
 
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/tag_detector.hpp"
@@ -29,13 +27,6 @@ namespace vbc::app {
 
 /// Whether a detection is the tag `tag` (same family and id).
 bool same_tag(const perception::TagDetection& detection, const sim::TagConfig& tag);
-/// A rendered BGR (or already grey) image as the grey image the tag detector takes.
-vpImage<unsigned char> to_grey(const cv::Mat& image);
-
-/// The bin tag's pose in the bin frame: on the table in front of the bin (sim/src/world.cpp, the
-/// bin builder), at x = half inner size + two wall thicknesses + 6 mm + half the printed tag.
-vpHomogeneousMatrix k_M_bin_tag(const sim::BinConfig& bin);
-
 /// Place points k_M_slot of `count` objects sharing `bin`: side by side along its y axis.
 std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_t count);
 
