@@ -59,7 +59,8 @@ TEST(RunDemo, ImitatesTheBundledDemonstration) {
   EXPECT_EQ(order, released_order());
   EXPECT_EQ(r.exit_code, all ? 0 : 3) << r.output;
   cv::VideoCapture rollout((out / "rollout.mp4").string());
-  EXPECT_NEAR(rollout.get(cv::CAP_PROP_FRAME_COUNT), rep["execution"]["duration_s"].get<double>() * 30, 2);
+  // --rollout-every 2 (the default): 15 fps of the 30 Hz control loop.
+  EXPECT_NEAR(rollout.get(cv::CAP_PROP_FRAME_COUNT), rep["execution"]["duration_s"].get<double>() * 15, 2);
   EXPECT_TRUE(fs::is_regular_file(out / "servo.png"));
   EXPECT_TRUE(fs::is_regular_file(out / "annotated.mp4"));
   fs::remove_all(out);

@@ -176,7 +176,9 @@ TEST_F(RunCli, ShortClipIsExecutedAndEachStepReported) {
   EXPECT_TRUE(rep["execution"]["executed"].get<bool>());
   EXPECT_TRUE(rep["execution"]["timed_out"].get<bool>());
   EXPECT_DOUBLE_EQ(rep["task"][0]["timings"]["sim_started_s"].get<double>(), 0.0);
-  EXPECT_EQ(frame_count(dir_ / "out" / "rollout.mp4"), 60);  // 2 s at 30 Hz
+  // 2 s at 30 Hz: the rollout gets every 2nd tick by default (15 fps), the wrist video each one.
+  EXPECT_EQ(frame_count(dir_ / "out" / "rollout.mp4"), 30);
+  EXPECT_DOUBLE_EQ(cv::VideoCapture((dir_ / "out" / "rollout.mp4").string()).get(cv::CAP_PROP_FPS), 15.0);
   EXPECT_EQ(frame_count(dir_ / "out" / "wrist.mp4"), 60);
   EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "servo.png"));
   EXPECT_THAT(r.output, HasSubstr("red_box (box) -> solids_bin: FAILED"));
