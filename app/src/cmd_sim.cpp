@@ -38,8 +38,12 @@ nlohmann::json to_json(const EpisodeResult& r) {
                       {"correct", p.correct},
                       {"error_m", p.error_m}});
   }
-  return {{"seed", r.seed},         {"success", r.success},     {"duration_s", r.duration_s},
-          {"timed_out", r.timed_out}, {"arm_clear", r.arm_clear}, {"placed", placed}};
+  nlohmann::json j = {{"seed", r.seed},         {"success", r.success},     {"duration_s", r.duration_s},
+                      {"timed_out", r.timed_out}, {"arm_clear", r.arm_clear}, {"placed", placed},
+                      {"wall_time_s", r.wall_time_s}, {"integrator_steps", r.integrator_steps},
+                      {"stalled", r.stalled}};
+  if (r.stalled) j["stall"] = r.stall;
+  return j;
 }
 
 int run_sim(const SimOptions& o) {
@@ -67,6 +71,7 @@ int run_sim(const SimOptions& o) {
       spdlog::debug("episode seed {}: {} in {:.1f} s sim, {:.1f} s wall, {} integrator steps",
                     seed, r.success ? "success" : "failure", r.duration_s, r.wall_time_s,
                     r.integrator_steps);
+      if (r.stalled) spdlog::warn("episode seed {}: {}", seed, r.stall);
       bar.advance(1, std::to_string(successes) + "/" + std::to_string(k + 1) + " ok");
     }
   }

@@ -253,14 +253,25 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     if (world.arm().command(action.qdot, action.gripper) == sim::CommandStatus::kRejected) {
       world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0), action.gripper);
     }
-    world.step(dt);
+    try {
+      world.step(dt);
+    } catch (const sim::SimulationStalled& e) {
+      result.stalled = true;
+      result.stall = e.what();
+      break;
+    }
   }
-  result.timed_out = !done;
+  result.timed_out = !done && !result.stalled;
   result.duration_s = world.time() - t0;
-  // Settle with the arm held still, then judge.
+  // Settle with the arm held still, then judge (a stalled simulation is judged as it stands).
   world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0),
                       world.arm().gripper_opening() + 0.01);
-  world.step(sc.success.settle_time);
+  try {
+    if (!result.stalled) world.step(sc.success.settle_time);
+  } catch (const sim::SimulationStalled& e) {
+    result.stalled = true;
+    result.stall = e.what();
+  }
   result.sim_time_s = world.time();
   result.integrator_steps = world.integrator_steps();
 
@@ -294,7 +305,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     all = all && p.correct;
     result.placed.push_back(p);
   }
-  result.success = all && result.arm_clear;
+  result.success = all && result.arm_clear && !result.stalled;
   if (writer) writer->finish(result.success);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

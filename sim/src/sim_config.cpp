@@ -231,6 +231,7 @@ void SimConfig::validate() const {
   require_positive("transition_velocity", transition_velocity);
   if (!(min_object_clearance >= 0)) violated("min_object_clearance", num(min_object_clearance), "min_object_clearance >= 0");
   require_positive("event_period", event_period);
+  if (max_steps_per_call < 1) violated("max_steps_per_call", std::to_string(max_steps_per_call), "max_steps_per_call >= 1");
   require_positive("sleep_wake_distance", sleep_wake_distance);
   require_positive("sleep_speed", sleep_speed);
   if (!(sleep_delay >= 0)) violated("sleep_delay", num(sleep_delay), "sleep_delay >= 0");

@@ -472,6 +472,8 @@ World::Impl::Impl(SimConfig cfg)
   integ = std::make_unique<RungeKuttaMersonIntegrator>(system);
   integ->setAccuracy(config.integrator_accuracy);
   integ->setAllowInterpolation(false);
+  // stepTo returns now and then, so that step() sees a stall
+  integ->setInternalStepLimit(static_cast<int>(std::min<long>(500, config.max_steps_per_call)));
   integ->initialize(s);
 
   // Shoulder = origin of the second arm joint's frame at the initial state; reach = the
@@ -779,11 +781,18 @@ void World::step(double dt) {
   }
   Impl& w = *impl_;
   const double t_end = w.integ->getTime() + dt;
+  const long long steps0 = w.integ->getNumStepsTaken();
   try {
     int guard = 0;
     while (w.integ->getTime() < t_end - 1e-12) {
       const double t_next = std::min(t_end, w.integ->getTime() + w.config.event_period);
       while (w.integ->getTime() < t_next - 1e-12) {
+        if (w.integ->getNumStepsTaken() - steps0 >= w.config.max_steps_per_call) {
+          throw SimulationStalled("World::step: " + std::to_string(w.config.max_steps_per_call) +
+                                  " integrator steps from t = " + num(t_end - dt) + " s reached only t = " +
+                                  num(w.integ->getTime()) + " s of " + num(t_end) +
+                                  " s (SimConfig::max_steps_per_call): the simulation stalled");
+        }
         const Integrator::SuccessfulStepStatus st = w.integ->stepTo(t_next);
         if (st == Integrator::EndOfSimulation) {
           throw std::runtime_error("integrator ended the simulation: " +
@@ -795,6 +804,8 @@ void World::step(double dt) {
       w.update_grasp();
       w.update_sleep();
     }
+  } catch (const SimulationStalled&) {
+    throw;
   } catch (const std::exception& e) {
     throw std::runtime_error("World::step at t = " + num(w.integ->getTime()) + ": " + e.what());
   }

@@ -44,6 +44,22 @@ TEST(EpisodeRunner, IdlePolicyFailsAtTheTimeLimit) {
   }
 }
 
+// A stalled simulation ends the episode as a failure (not a time-out), without throwing, so
+// a long evaluation goes on with the next seed.
+TEST(EpisodeRunner, StalledPhysicsEndsTheEpisodeAsAFailure) {
+  Scenario s = sort3();
+  s.time_limit = 1.0;
+  s.sim.max_steps_per_call = 2;
+  EpisodeRunner runner(s);
+  Idle idle;
+  const EpisodeResult r = runner.run(idle, 3);
+  EXPECT_TRUE(r.stalled);
+  EXPECT_NE(r.stall.find("stalled"), std::string::npos) << r.stall;
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(idle.ticks_, 1);  // the first step stalled
+}
+
 TEST(EpisodeRunner, SeedsDrawDifferentButRepeatableEpisodes) {
   const Scenario s = sort3();
   const sim::SimConfig a = sample_episode(s, 5), b = sample_episode(s, 5), c = sample_episode(s, 6);

@@ -84,6 +84,19 @@ vpHomogeneousMatrix top_down(double x, double y, double z, double yaw) {
                                  vpRotationMatrix(vpRxyzVector(M_PI, 0, 0)));
 }
 
+// A step that needs more integrator steps than SimConfig::max_steps_per_call is a stall: it
+// ends with SimulationStalled instead of running on; within the budget nothing is thrown.
+TEST(World, StepPastTheStepBudgetIsAStall) {
+  SimConfig c = cell();
+  World fine(c);
+  EXPECT_NO_THROW(fine.step(0.1));
+  c.max_steps_per_call = 2;  // far fewer than 0.1 s of contact needs
+  World stuck(c);
+  EXPECT_THROW(stuck.step(0.1), SimulationStalled);
+  c.max_steps_per_call = 0;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
 TEST(World, ObjectsRestOnTheTable) {
   SimConfig c = cell();
   c.sleep_resting_objects = false;  // the contact itself must hold them

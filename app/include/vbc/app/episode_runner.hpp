@@ -111,6 +111,9 @@ struct EpisodeResult {
   bool timed_out = false;
   bool arm_clear = false;
   long long integrator_steps = 0;  ///< steps the physics integrator took
+  /// The physics stalled (sim::SimulationStalled): the episode ended there, as a failure.
+  bool stalled = false;
+  std::string stall;  ///< what stalled, when stalled
   std::vector<Placement> placed;
 };
 

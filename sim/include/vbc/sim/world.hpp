@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include <visp3/core/vpColVector.h>
@@ -21,6 +22,13 @@ namespace vbc::sim {
 struct TagPlacement {
   TagConfig tag;
   vpHomogeneousMatrix w_M_t;
+};
+
+/// World::step() took SimConfig::max_steps_per_call integrator steps without reaching its end
+/// time: the simulation is stuck (the caller ends the episode as failed).
+class SimulationStalled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// The simulated cell.
@@ -57,7 +65,8 @@ class World {
 
   /// Advances the simulation by `dt` seconds (> 0) holding the current command; checks the
   /// grasp, release and sleep criteria every SimConfig::event_period.
-  /// @throws std::runtime_error if the integrator fails.
+  /// @throws SimulationStalled after SimConfig::max_steps_per_call integrator steps;
+  /// std::runtime_error if the integrator fails.
   void step(double dt);
   /// Simulated time [s].
   double time() const;
