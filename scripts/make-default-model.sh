@@ -12,7 +12,7 @@
 #   WORK [<build>/default-model] data sets, the full model directory, reports
 #   DEMONSTRATOR [expert]        expert (visual servo) or scripted (ground truth)
 #   EPISODES [24]  TEST_EPISODES [4]  JOBS [2] parallel collectors
-#   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]
+#   EPOCHS [6]  INPUT_SIZE [64]  THREADS [2]
 #   HUE [180]                    hue-rotation augmentation in degrees (180: classes by shape,
 #                                not colour, so the model carries over to sort3_variant)
 # Run it under `nice` on a shared machine; about 30 minutes on 2 cores.
@@ -25,7 +25,7 @@ demonstrator="${DEMONSTRATOR:-expert}"
 episodes="${EPISODES:-24}"
 test_episodes="${TEST_EPISODES:-4}"
 jobs="${JOBS:-2}"
-epochs="${EPOCHS:-8}"
+epochs="${EPOCHS:-6}"
 input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
 hue="${HUE:-180}"
