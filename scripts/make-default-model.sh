@@ -10,25 +10,27 @@
 # Environment (defaults in brackets):
 #   VBC_BUILD_DIR [build]        where bin/vbc is
 #   WORK [<build>/default-model] data sets, the full model directory, reports
-#   DEMONSTRATOR [expert]        expert (visual servo) or scripted (ground truth)
+#   DEMONSTRATOR [scripted]      scripted (ground truth) or expert (visual servo)
 #   EPISODES [24]  TEST_EPISODES [4]  JOBS [2] parallel collectors
-#   EPOCHS [6]  INPUT_SIZE [64]  THREADS [2]
-#   HUE [180]                    hue-rotation augmentation in degrees (180: classes by shape,
-#                                not colour, so the model carries over to sort3_variant)
+#   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]
+#   HUE [0]                      hue-rotation augmentation in degrees. 180 (classes by shape,
+#                                not colour) was tried for sort3_variant: held-out object accuracy
+#                                96.5 %, but in the loop the box lost the class vote to the pen
+#                                (BENCHMARKS.md), so the bundled model keeps the colours.
 # Run it under `nice` on a shared machine; about 30 minutes on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
 vbc="$root/$build_dir/bin/vbc"
 work="${WORK:-$root/$build_dir/default-model}"
-demonstrator="${DEMONSTRATOR:-expert}"
+demonstrator="${DEMONSTRATOR:-scripted}"
 episodes="${EPISODES:-24}"
 test_episodes="${TEST_EPISODES:-4}"
 jobs="${JOBS:-2}"
-epochs="${EPOCHS:-6}"
+epochs="${EPOCHS:-8}"
 input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
-hue="${HUE:-180}"
+hue="${HUE:-0}"
 scenario="$root/assets/scenarios/sort3.yaml"
 dest="$root/assets/models/default"
 train_seed=1000
