@@ -87,6 +87,7 @@ struct LearnedPolicy::Episode {
   std::optional<vpHomogeneousMatrix> tcp_M_o;  // the target relative to the TCP while held
   bool was_holding = false;
   bool finished = false;
+  std::string waiting_for;  // why no object was chosen, logged when it changes
   long ticks = 0;
   double last_object_seen_t = 0;
 };
@@ -286,10 +287,18 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   const vpHomogeneousMatrix& w_M_b = cell.arm.w_M_b;
   int best = -1;
   double best_d = 1e9;
+  auto wait = [&](const std::string& why) {
+    if (why != ep.waiting_for) spdlog::debug("learned: t {:.2f} s, no object chosen: {}", obs.t, why);
+    ep.waiting_for = why;
+    return false;
+  };
   for (std::size_t k = 0; k < ep.tracks.size(); ++k) {
     const Track& t = ep.tracks[k];
     if (t.handled) continue;
-    if (t.class_frames < config_.class_frames) return false;  // wait until every class is settled
+    if (t.class_frames < config_.class_frames) {  // wait until every class is settled
+      return wait("tag " + std::to_string(t.tag.id) + " classified in " + std::to_string(t.class_frames) +
+                  " of " + std::to_string(config_.class_frames) + " frames");
+    }
     const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[static_cast<std::size_t>(t.cls())], t.w_M_t);
     if (std::any_of(cell.bins.begin(), cell.bins.end(), [&](const sim::BinConfig& b) { return inside_bin(b, w_M_o); })) {
       continue;
@@ -300,7 +309,8 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
       best = static_cast<int>(k);
     }
   }
-  if (best < 0) return false;
+  if (best < 0) return wait(std::to_string(ep.tracks.size()) + " object(s) seen, each handled or in a bin");
+  ep.waiting_for.clear();
   const Track& t = ep.tracks[static_cast<std::size_t>(best)];
   const auto c = static_cast<std::size_t>(t.cls());
   const auto b = static_cast<std::size_t>(ep.classes.bin[c]);

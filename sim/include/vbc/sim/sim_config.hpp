@@ -123,8 +123,9 @@ struct SimConfig {
   double event_period = 0.034;
   /// World::step() throws SimulationStalled after this many integrator steps in one call: a
   /// stiff contact can shrink the step without end (a normal 1/30 s step takes about 5; a
-  /// whole sort3 episode 4,000 to 7,000).
-  long max_steps_per_call = 20000;
+  /// whole sort3 episode 4,000 to 9,000). A can pressed into a bin floor by a wrong grasp
+  /// height crawled 4 s of simulated time in 8 min of wall time (sort3_variant, learned policy).
+  long max_steps_per_call = 5000;
   double sleep_wake_distance = 0.05;  ///< [m], TCP to object centre
   double sleep_speed = 2e-3;          ///< below this speed [m/s] (and 10x it in rad/s) ...
   double sleep_delay = 0.1;           ///< ... for this long [s], an object falls asleep
