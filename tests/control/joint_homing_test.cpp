@@ -2,18 +2,14 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 namespace vbc::control {
 namespace {
 
-vpColVector vec(std::initializer_list<double> v) {
-  vpColVector out(static_cast<unsigned int>(v.size()));
-  unsigned int i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+vpColVector vec(const std::vector<double>& v) { return vpColVector(v); }
 
 double max_abs(const vpColVector& v) {
   double m = 0;
