@@ -44,13 +44,6 @@ std::unique_ptr<Policy> make_policy(const std::string& name) {
 
 namespace {
 
-int first_camera(const Scenario& s, bool on_wrist) {
-  for (std::size_t i = 0; i < s.cameras.size(); ++i) {
-    if (s.cameras[i].on_wrist == on_wrist) return int(i);
-  }
-  return -1;
-}
-
 policy::CameraSpec camera_spec(const ScenarioCamera& c) {
   policy::CameraSpec s;
   s.name = c.name;
@@ -188,6 +181,17 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
   result.seed = seed;
   bool done = false;
   long tick = 0;
+  // Steps the world; a stall ends the episode as it stands (false), recorded in the result.
+  auto step_or_stall = [&](double seconds) {
+    try {
+      world.step(seconds);
+      return true;
+    } catch (const sim::SimulationStalled& e) {
+      result.stalled = true;
+      result.stall = e.what();
+      return false;
+    }
+  };
   while (world.time() - t0 < sc.time_limit - 1e-9) {
     obs.t = world.time() - t0;
     obs.w_M_c.clear();
@@ -253,25 +257,14 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     if (world.arm().command(action.qdot, action.gripper) == sim::CommandStatus::kRejected) {
       world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0), action.gripper);
     }
-    try {
-      world.step(dt);
-    } catch (const sim::SimulationStalled& e) {
-      result.stalled = true;
-      result.stall = e.what();
-      break;
-    }
+    if (!step_or_stall(dt)) break;
   }
   result.timed_out = !done && !result.stalled;
   result.duration_s = world.time() - t0;
   // Settle with the arm held still, then judge (a stalled simulation is judged as it stands).
   world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0),
                       world.arm().gripper_opening() + 0.01);
-  try {
-    if (!result.stalled) world.step(sc.success.settle_time);
-  } catch (const sim::SimulationStalled& e) {
-    result.stalled = true;
-    result.stall = e.what();
-  }
+  if (!result.stalled) step_or_stall(sc.success.settle_time);
   result.sim_time_s = world.time();
   result.integrator_steps = world.integrator_steps();
 

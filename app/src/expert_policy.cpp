@@ -152,10 +152,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   auto ep = std::make_unique<Episode>();
   ep->scenario = &scenario;
   ep->seed = seed;
-  for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
-    if (scenario.cameras[i].on_wrist && ep->wrist < 0) ep->wrist = static_cast<int>(i);
-    if (!scenario.cameras[i].on_wrist && ep->scene < 0) ep->scene = static_cast<int>(i);
-  }
+  ep->wrist = first_camera(scenario, true);
+  ep->scene = first_camera(scenario, false);
   if (ep->wrist < 0) {
     throw std::invalid_argument("scenario '" + scenario.path +
                                 "': the expert needs a wrist camera (cameras[].mount: wrist)");
@@ -191,13 +189,7 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   ep->handled.assign(cell.objects.size(), false);
   for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
   perception::TagDetectorConfig d = config_.detector;
-  d.families.clear();
-  auto add = [&](const std::string& name) {
-    const perception::TagFamily f = perception::parse_tag_family(name);
-    if (std::find(d.families.begin(), d.families.end(), f) == d.families.end()) d.families.push_back(f);
-  };
-  for (const auto& o : cell.objects) add(o.tag.family);
-  for (const auto& b : cell.bins) add(b.tag.family);
+  d.families = scenario_tag_families(cell);
   if (d.families.empty()) d.families.push_back(perception::TagFamily::k36h11);
   ep->detector = std::make_unique<perception::TagDetector>(d);
   ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,

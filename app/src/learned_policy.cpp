@@ -120,10 +120,8 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   (void)seed;
   auto ep = std::make_unique<Episode>();
   ep->scenario = &scenario;
-  for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
-    if (scenario.cameras[i].on_wrist && ep->wrist < 0) ep->wrist = static_cast<int>(i);
-    if (!scenario.cameras[i].on_wrist && ep->scene < 0) ep->scene = static_cast<int>(i);
-  }
+  ep->wrist = first_camera(scenario, true);
+  ep->scene = first_camera(scenario, false);
   if (ep->wrist < 0 || ep->scene < 0) {
     throw std::invalid_argument("scenario '" + scenario.path +
                                 "': the learned policy needs a scene camera (mount: fixed) and a "
@@ -132,18 +130,12 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   ep->classes = match_classes(model_->net.info(), model_dir_.string(), scenario);
   const sim::SimConfig& cell = scenario.sim;
   perception::TagDetectorConfig d = config_.detector;
-  d.families.clear();
-  auto add = [&](const std::string& name) {
-    const perception::TagFamily f = perception::parse_tag_family(name);
-    if (std::find(d.families.begin(), d.families.end(), f) == d.families.end()) d.families.push_back(f);
-  };
+  d.families = scenario_tag_families(cell);
   for (const auto& o : cell.objects) {
-    add(o.tag.family);
     ep->known_tags.push_back(o.tag);
     if (ep->default_tag_size == 0) ep->default_tag_size = o.tag.size;
     if (ep->default_tag_size != o.tag.size) ep->default_tag_size = -1;  // sizes differ: by id only
   }
-  for (const auto& b : cell.bins) add(b.tag.family);
   ep->detector = std::make_unique<perception::TagDetector>(d);
   ep->decider = std::make_unique<PhaseDecider>(config_.decider);
   ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,

@@ -180,6 +180,13 @@ ScenarioCamera camera(const Reader& r) {
 
 }  // namespace
 
+int first_camera(const Scenario& s, bool on_wrist) {
+  for (std::size_t i = 0; i < s.cameras.size(); ++i) {
+    if (s.cameras[i].on_wrist == on_wrist) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 Scenario load_scenario(const std::string& path) {
   if (!fs::is_regular_file(path)) {
     throw std::invalid_argument("scenario '" + path + "': no such file");

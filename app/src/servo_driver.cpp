@@ -15,6 +15,17 @@ bool same_tag(const perception::TagDetection& d, const sim::TagConfig& t) {
   return d.id == t.id && d.family == perception::parse_tag_family(t.family);
 }
 
+std::vector<perception::TagFamily> scenario_tag_families(const sim::SimConfig& cell) {
+  std::vector<perception::TagFamily> families;
+  auto add = [&](const std::string& name) {
+    const perception::TagFamily f = perception::parse_tag_family(name);
+    if (std::find(families.begin(), families.end(), f) == families.end()) families.push_back(f);
+  };
+  for (const auto& o : cell.objects) add(o.tag.family);
+  for (const auto& b : cell.bins) add(b.tag.family);
+  return families;
+}
+
 std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_t count) {
   std::vector<vpHomogeneousMatrix> slots;
   const double pitch = bin.inner_size[1] / static_cast<double>(std::max<std::size_t>(count, 1));

@@ -60,6 +60,10 @@ struct Scenario {
   SuccessCriteria success;
 };
 
+/// Index of the first camera on the wrist (on_wrist) or fixed in the world (!on_wrist, "the
+/// scene"), -1 when there is none.
+int first_camera(const Scenario& scenario, bool on_wrist);
+
 /// Reads and validates a scenario. Relative paths (the URDF) resolve against the file's folder.
 /// @throws std::invalid_argument "scenario 'FILE': FIELD = VALUE. ..." for a missing file,
 /// malformed YAML, an unknown or ill-typed field, or an invalid cell (SimConfig::validate).

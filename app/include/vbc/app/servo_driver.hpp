@@ -20,6 +20,7 @@
 
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/tag_detector.hpp"
+#include "vbc/perception/tag_family.hpp"
 #include "vbc/sim/arm_interface.hpp"
 #include "vbc/sim/sim_config.hpp"
 
@@ -27,6 +28,10 @@ namespace vbc::app {
 
 /// Whether a detection is the tag `tag` (same family and id).
 bool same_tag(const perception::TagDetection& detection, const sim::TagConfig& tag);
+/// The tag families of the cell's objects and bins, each once, objects' first.
+/// @throws std::invalid_argument for an unknown family name.
+std::vector<perception::TagFamily> scenario_tag_families(const sim::SimConfig& cell);
+
 /// Place points k_M_slot of `count` objects sharing `bin`: side by side along its y axis.
 std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_t count);
 
