@@ -16,6 +16,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(VbcDependencies)
 include(VbcTargets)
 
+add_subdirectory(common)
 add_subdirectory(perception)
 add_subdirectory(policy)
 add_subdirectory(control)

@@ -1,16 +1,49 @@
-# vbc_app: the composition root (config loading, pipelines, CLI subcommands) and the `vbc`
-# executable. Each subcommand lives in its own src/cmd_<name>.cpp.
-file(GLOB VBC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM VBC_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+# The application, in four layers, each its own library target with its own include folder
+# (app/<layer>/include/vbc/app/<layer>/). A layer links only the layers below it, so including
+# a header of a layer above fails to compile (tests/edges proves it):
+#
+#   cli   -> video -> loop -> io -> components (perception, policy, control, sim, common)
+#
+#   io     the files users write and read: camera, scenario, registry, board, calibration
+#          outputs, frame sources, annotated output
+#   loop   the closed loop: policies (scripted, expert, learned), phase decision, servo driver,
+#          the episode runner
+#   video  recorded demonstrations: analysis, task extraction, replay, imitation
+#   cli    one thin file per subcommand, progress bar, logging set-up, and main
 
-vbc_add_component(app
-  SOURCES ${VBC_APP_SOURCES}
-  PUBLIC_DEPS vbc::perception vbc::policy vbc::control vbc::sim
-              yaml-cpp CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
-vbc_simbody_compatible(vbc_app)
-target_compile_definitions(vbc_app PUBLIC VBC_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+# vbc_add_app_layer(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...]): sources are app/NAME/src/*.cpp.
+function(vbc_add_app_layer name)
+  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/*.cpp)
+  list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/main.cpp)
+  add_library(vbc_app_${name} ${sources})
+  add_library(vbc::app_${name} ALIAS vbc_app_${name})
+  target_include_directories(vbc_app_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include)
+  target_link_libraries(vbc_app_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} vbc_warnings)
+  set_target_properties(vbc_app_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  vbc_simbody_compatible(vbc_app_${name})
+endfunction()
 
-add_executable(vbc src/main.cpp)
-target_link_libraries(vbc PRIVATE vbc::app vbc_warnings)
+vbc_add_app_layer(io
+  PUBLIC_DEPS vbc::perception vbc::policy vbc::control vbc::sim vbc::common
+              yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE_DEPS spdlog::spdlog)
+vbc_add_app_layer(loop
+  PUBLIC_DEPS vbc::app_io
+  PRIVATE_DEPS spdlog::spdlog nlohmann_json::nlohmann_json)
+vbc_add_app_layer(video
+  PUBLIC_DEPS vbc::app_loop
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+vbc_add_app_layer(cli
+  PUBLIC_DEPS vbc::app_video CLI11::CLI11
+  PRIVATE_DEPS yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json)
+# Where the bundled assets are (scenarios, demo, default model): the defaults of the CLI and
+# of the demo model.
+foreach(layer video cli)
+  target_compile_definitions(vbc_app_${layer} PRIVATE VBC_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+endforeach()
+
+add_executable(vbc cli/src/main.cpp)
+target_link_libraries(vbc PRIVATE vbc::app_cli spdlog::spdlog vbc_warnings)
 vbc_simbody_compatible(vbc)
 set_target_properties(vbc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -11,7 +11,7 @@ vbc_add_component(perception
     src/tag_pose.cpp
     src/tag_tracker.cpp
   PUBLIC_DEPS visp_core visp_vision visp_klt visp_mbt opencv_core
-  PRIVATE_DEPS apriltag::apriltag opencv_calib3d opencv_imgproc)
+  PRIVATE_DEPS vbc::common apriltag::apriltag opencv_calib3d opencv_imgproc)
 
 # Offline calibration: boards, intrinsics, extrinsics, hand-eye, tag bundles.
 target_sources(vbc_perception PRIVATE

@@ -4,7 +4,6 @@
 # Only torch_net.cpp and trainer.cpp include LibTorch (its headers are slow to compile).
 vbc_add_component(policy
   SOURCES
-    src/atomic_write.cpp
     src/cifar10.cpp
     src/dataset.cpp
     src/dataset_info.cpp
@@ -23,7 +22,7 @@ vbc_add_component(policy
     src/torch_net.cpp
     src/trainer.cpp
   PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn
-  PRIVATE_DEPS ${TORCH_LIBRARIES} onnx onnx_proto nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS vbc::common ${TORCH_LIBRARIES} onnx onnx_proto nlohmann_json::nlohmann_json Threads::Threads)
 
 # The temporal filter of predicted phases used in the loop (app's learned policy).
 target_sources(vbc_policy PRIVATE src/phase_filter.cpp)

@@ -11,39 +11,11 @@
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/vision/vpHandEyeCalibration.h>
 
+#include "vbc/common/silence_stdout.hpp"
 #include "vbc/perception/pose_statistics.hpp"
 
 namespace vbc::perception {
 namespace {
-
-// vpHandEyeCalibration::calibrate always prints its working to stdout (notes/visp.md section
-// 6), which would corrupt JSON on stdout: silence fd 1 for the call.
-class SilenceStdout {
- public:
-  SilenceStdout() {
-    std::cout.flush();
-    std::fflush(stdout);
-    saved_ = ::dup(STDOUT_FILENO);
-    std::FILE* null = std::fopen("/dev/null", "w");
-    if (null != nullptr && saved_ >= 0) {
-      ::dup2(::fileno(null), STDOUT_FILENO);
-      std::fclose(null);
-    }
-  }
-  ~SilenceStdout() {
-    std::cout.flush();
-    std::fflush(stdout);
-    if (saved_ >= 0) {
-      ::dup2(saved_, STDOUT_FILENO);
-      ::close(saved_);
-    }
-  }
-  SilenceStdout(const SilenceStdout&) = delete;
-  SilenceStdout& operator=(const SilenceStdout&) = delete;
-
- private:
-  int saved_ = -1;
-};
 
 // The relative motions must rotate about at least two distinct axes by a useful angle, or the
 // rotation of the solution is undetermined.
@@ -83,7 +55,7 @@ HandEyeResult calibrate_hand_eye(const std::vector<HandEyeStation>& stations, Ha
   HandEyeResult r;
   int status = -1;
   try {
-    SilenceStdout quiet;
+    common::SilenceStdout quiet;  // calibrate() prints its working to stdout (notes/visp.md section 6)
     status = vpHandEyeCalibration::calibrate(b, a, r.solution);
   } catch (const vpException& e) {
     throw std::runtime_error("hand-eye calibration failed: " + e.getStringMessage());

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_write.hpp"
+#include "vbc/common/atomic_file.hpp"
 #include "frames_csv.hpp"
 #include "vbc/policy/dataset.hpp"
 
@@ -15,7 +15,7 @@ using nlohmann::json;
 namespace {
 
 json parse_json_file(const fs::path& file) {
-  const std::string text = detail::read_text(file);
+  const std::string text = common::read_text(file);
   try {
     return json::parse(text);
   } catch (const json::exception& e) {
@@ -92,7 +92,7 @@ void write_dataset_info(const fs::path& root, const DatasetInfo& info) {
   for (const auto& c : info.cameras) j["cameras"].push_back(camera_to_json(c));
   j["source"] = info.source;
   fs::create_directories(root);
-  detail::write_text_atomically(root / "dataset.json", j.dump(2) + "\n");
+  common::write_text_atomically(root / "dataset.json", j.dump(2) + "\n");
 }
 
 EpisodeInfo read_episode_info(const fs::path& file) {

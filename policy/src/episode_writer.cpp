@@ -10,7 +10,7 @@
 
 #include <opencv2/videoio.hpp>
 
-#include "atomic_write.hpp"
+#include "vbc/common/atomic_file.hpp"
 #include "frames_csv.hpp"
 
 namespace vbc::policy {
@@ -133,8 +133,8 @@ fs::path EpisodeWriter::finish(bool success) {
   d.scene.release();
   d.wrist.release();
   d.episode.success = success;
-  detail::write_text_atomically(d.temp / "frames.csv", d.csv);
-  detail::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
+  common::write_text_atomically(d.temp / "frames.csv", d.csv);
+  common::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
   // The next free index; rename fails (and we retry) if another writer took it meanwhile.
   for (int attempt = 0; attempt < 1000; ++attempt) {
     int next = 0;

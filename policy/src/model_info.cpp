@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_write.hpp"
+#include "vbc/common/atomic_file.hpp"
 #include "model_json.hpp"
 
 namespace vbc::policy {
@@ -17,7 +17,7 @@ ModelInfo read_model_info(const fs::path& dir) {
   if (!fs::is_regular_file(file)) {
     throw std::runtime_error("model directory '" + dir.string() + "' has no model.json");
   }
-  return detail::parse_model_info(detail::read_text(file), file.string());
+  return detail::parse_model_info(common::read_text(file), file.string());
 }
 
 namespace detail {

@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_write.hpp"
+#include "vbc/common/atomic_file.hpp"
 #include "model_json.hpp"
 #include "vbc/policy/torch_reference.hpp"
 
@@ -88,7 +88,7 @@ void save_checkpoint(const fs::path& file, PolicyNet& net, torch::optim::Optimiz
     root.write("optimizer", optim);
   }
   root.write("state", c10::IValue(state_json));
-  const fs::path temp = temp_sibling(file);
+  const fs::path temp = common::temporary_sibling(file);
   try {
     root.save_to(temp.string());
   } catch (const std::exception& e) {
@@ -228,8 +228,8 @@ std::size_t TorchReference::parameter_count() const { return detail::count_param
 void TorchReference::export_model(const std::filesystem::path& dir, const Normalisation& norm) {
   impl_->info.norm = norm;
   std::filesystem::create_directories(dir);
-  detail::write_text_atomically(dir / "model.onnx", detail::export_onnx(impl_->net, impl_->info));
-  detail::write_text_atomically(dir / "model.json", model_info_json(impl_->info));
+  common::write_text_atomically(dir / "model.onnx", detail::export_onnx(impl_->net, impl_->info));
+  common::write_text_atomically(dir / "model.json", model_info_json(impl_->info));
 }
 
 }  // namespace vbc::policy::internal

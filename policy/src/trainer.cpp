@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "atomic_write.hpp"
+#include "vbc/common/atomic_file.hpp"
 #include "plots.hpp"
 #include "torch_net.hpp"
 #include "vbc/policy/loader.hpp"
@@ -251,8 +251,8 @@ void replace_directory(const fs::path& from, const fs::path& to) {
 }
 
 void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& info) {
-  detail::write_text_atomically(dir / "model.onnx", detail::export_onnx(net, info));
-  detail::write_text_atomically(dir / "model.json", model_info_json(info));
+  common::write_text_atomically(dir / "model.onnx", detail::export_onnx(net, info));
+  common::write_text_atomically(dir / "model.json", model_info_json(info));
 }
 
 }  // namespace
@@ -499,7 +499,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
     metrics["early_stopped"] = result.early_stopped;
     metrics["validation"] = json::array();
     for (const auto& r : result.val_reports) metrics["validation"].push_back(report_to_json(r));
-    detail::write_text_atomically(work / "metrics.json", metrics.dump(2) + "\n");
+    common::write_text_atomically(work / "metrics.json", metrics.dump(2) + "\n");
 
     std::vector<std::string> names;
     for (const auto& h : data.heads) names.push_back(h.name);

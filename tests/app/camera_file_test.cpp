@@ -1,4 +1,4 @@
-#include "vbc/app/camera_file.hpp"
+#include "vbc/app/io/camera_file.hpp"
 
 #include <filesystem>
 #include <fstream>

@@ -1,6 +1,6 @@
 // match_classes: a learned model's classes against a scenario's bins and objects.
 
-#include "vbc/app/class_bins.hpp"
+#include "vbc/app/io/class_bins.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

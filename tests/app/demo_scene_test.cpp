@@ -1,13 +1,13 @@
 // Matching a scene registry to a scenario by tag, and the execution scenario from observed poses.
 
-#include "vbc/app/demo_scene.hpp"
+#include "vbc/app/video/demo_scene.hpp"
 
 #include <cmath>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "vbc/app/scenario_registry.hpp"
+#include "vbc/app/io/scenario_registry.hpp"
 
 namespace vbc::app {
 namespace {

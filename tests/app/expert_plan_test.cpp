@@ -3,7 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "vbc/app/expert_policy.hpp"
+#include "vbc/app/loop/expert_policy.hpp"
 
 namespace vbc::app {
 namespace {

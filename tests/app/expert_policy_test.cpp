@@ -3,7 +3,7 @@
 // from the simulation's ground truth (object at rest inside the bin that accepts its class),
 // and the grasp alignment against the object's true pose.
 
-#include "vbc/app/expert_policy.hpp"
+#include "vbc/app/loop/expert_policy.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,8 +14,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "vbc/app/episode_runner.hpp"
-#include "vbc/app/scenario_file.hpp"
+#include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/loop/episode_runner.hpp"
 
 namespace vbc::app {
 namespace {

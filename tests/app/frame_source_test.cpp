@@ -1,7 +1,7 @@
 // check_frame_size: a frame of another size than the camera file's is refused, naming both.
 // to_grey: BGR to the detector's grey image with the BT.601 luma weights.
 
-#include "vbc/app/frame_source.hpp"
+#include "vbc/app/io/frame_source.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // PhaseDecider: the learned policy's phase from the CNN's filtered vote and the skill's status.
 
-#include "vbc/app/phase_decider.hpp"
+#include "vbc/app/loop/phase_decider.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "vbc/app/registry_file.hpp"
+#include "vbc/app/io/registry_file.hpp"
 
 #include <unistd.h>
 

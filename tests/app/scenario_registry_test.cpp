@@ -1,6 +1,6 @@
 // The registry and camera a scenario implies, and the registry file round trip.
 
-#include "vbc/app/scenario_registry.hpp"
+#include "vbc/app/io/scenario_registry.hpp"
 
 #include <unistd.h>
 
@@ -9,7 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "vbc/app/registry_file.hpp"
+#include "vbc/app/io/registry_file.hpp"
 #include "vbc/perception/tag_family.hpp"
 
 namespace vbc::app {

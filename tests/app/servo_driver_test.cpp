@@ -1,6 +1,6 @@
 // The shared pieces of ServoDriver: place slots, the task geometry from class data, tag matching.
 
-#include "vbc/app/servo_driver.hpp"
+#include "vbc/app/loop/servo_driver.hpp"
 
 #include <gtest/gtest.h>
 

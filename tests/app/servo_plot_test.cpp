@@ -1,7 +1,7 @@
 // The servo error plot: each panel draws its curve where the servo ran and leaves gaps where
 // it did not; the summary statistics of grasp errors against values computed by hand.
 
-#include "vbc/app/servo_plot.hpp"
+#include "vbc/app/io/servo_plot.hpp"
 
 #include <cmath>
 #include <vector>

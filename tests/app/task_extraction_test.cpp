@@ -1,6 +1,6 @@
 // Task extraction on synthetic tracks whose answer is known by construction.
 
-#include "vbc/app/task_extraction.hpp"
+#include "vbc/app/video/task_extraction.hpp"
 
 #include <cmath>
 

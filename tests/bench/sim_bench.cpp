@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "vbc/app/scenario_file.hpp"
+#include "vbc/app/io/scenario_file.hpp"
 #include "vbc/sim/renderer.hpp"
 #include "vbc/sim/world.hpp"
 

@@ -7,7 +7,7 @@ vbc_add_gtest(e2e calibrate LIBS vbc::perception visp_robot visp_io yaml-cpp nlo
 add_dependencies(test_e2e_calibrate vbc)
 vbc_add_gtest(e2e collect LIBS yaml-cpp nlohmann_json::nlohmann_json opencv_videoio LABELS integration TIMEOUT 600)
 add_dependencies(test_e2e_collect vbc)
-vbc_add_gtest(e2e run LIBS vbc::app yaml-cpp nlohmann_json::nlohmann_json opencv_videoio
+vbc_add_gtest(e2e run LIBS vbc::app_io yaml-cpp nlohmann_json::nlohmann_json opencv_videoio
               LABELS integration TIMEOUT 300)
 add_dependencies(test_e2e_run vbc)
 vbc_add_gtest(e2e run_demo LIBS nlohmann_json::nlohmann_json opencv_videoio LABELS integration slow TIMEOUT 900)

@@ -208,7 +208,7 @@ TEST_F(CalibrateCli, HandEyeFromStationsFile) {
   const auto bad = run_command(vbc() + " calibrate hand-eye --stations " + (dir_ / "bad.yaml").string() +
                                " -o " + (dir_ / "he2.yaml").string());
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_THAT(bad.output, HasSubstr("station 0 b_M_e: 't' needs 3 numbers"));
+  EXPECT_THAT(bad.output, HasSubstr("station 0 b_M_e.t: expected 3 numbers"));
   EXPECT_FALSE(fs::exists(dir_ / "he2.yaml"));
 }
 

@@ -19,9 +19,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../support/run_command.hpp"
-#include "vbc/app/scenario_file.hpp"
-#include "vbc/app/scenario_registry.hpp"
-#include "vbc/app/registry_file.hpp"
+#include "vbc/app/io/registry_file.hpp"
+#include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/io/scenario_registry.hpp"
 #include "vbc/policy/model_info.hpp"
 
 namespace vbc {

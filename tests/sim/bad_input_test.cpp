@@ -5,7 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "vbc/app/scenario_file.hpp"
+#include "vbc/app/io/scenario_file.hpp"
 #include "vbc/sim/world.hpp"
 
 namespace vbc::sim {

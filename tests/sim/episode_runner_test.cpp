@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "vbc/app/episode_runner.hpp"
-#include "vbc/app/scripted_policy.hpp"
+#include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/scripted_policy.hpp"
 
 namespace vbc::app {
 namespace {

@@ -1,0 +1,455 @@
+#include "vbc/app/io/scenario_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpRxyzVector.h>
+#include <yaml-cpp/yaml.h>
+
+namespace vbc::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Reads one YAML mapping with a fixed set of keys; every error names the file and field path.
+class Reader {
+ public:
+  Reader(std::string file, YAML::Node node, std::string path)
+      : file_(std::move(file)), node_(std::move(node)), path_(std::move(path)) {
+    if (!node_.IsMap()) fail("", "a mapping", dump(node_));
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule,
+                         const std::string& value) const {
+    throw std::invalid_argument("scenario '" + file_ + "': " + field(key) + " = " + value +
+                                ". Violated constraint: " + rule);
+  }
+  std::string field(const std::string& key) const {
+    if (key.empty()) return path_.empty() ? "(root)" : path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  static std::string dump(const YAML::Node& n) {
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+
+  // Every key must be one of `known` (typos are errors, not silently ignored).
+  void only(std::initializer_list<const char*> known) const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (std::find_if(known.begin(), known.end(), [&](const char* s) { return k == s; }) ==
+          known.end()) {
+        std::string list;
+        for (const char* s : known) list += (list.empty() ? "" : ", ") + std::string(s);
+        fail(k, "a known field (" + list + ")", dump(kv.second));
+      }
+    }
+  }
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  YAML::Node at(const std::string& key) const {
+    const YAML::Node n = node_[key];
+    if (!n) fail(key, "present (required field)", "missing");
+    return n;
+  }
+  Reader child(const std::string& key) const { return Reader(file_, at(key), field(key)); }
+
+  template <typename T>
+  T get(const std::string& key, const T& fallback) const {
+    return has(key) ? as<T>(key) : fallback;
+  }
+  template <typename T>
+  T as(const std::string& key) const {
+    const YAML::Node n = at(key);
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, std::string("a ") + type_name<T>(), dump(n));
+    }
+  }
+  std::vector<double> numbers(const std::string& key, std::size_t size) const {
+    const YAML::Node n = at(key);
+    std::vector<double> v;
+    try {
+      v = n.as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+      fail(key, "a list of " + std::to_string(size) + " numbers", dump(n));
+    }
+    if (size && v.size() != size) fail(key, "a list of " + std::to_string(size) + " numbers", dump(n));
+    return v;
+  }
+  std::vector<Reader> list(const std::string& key) const {
+    const YAML::Node n = at(key);
+    if (!n.IsSequence()) fail(key, "a list", dump(n));
+    std::vector<Reader> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      out.emplace_back(file_, n[i], field(key) + "[" + std::to_string(i) + "]");
+    }
+    return out;
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  template <typename T>
+  static const char* type_name() {
+    if constexpr (std::is_same_v<T, bool>) return "boolean";
+    if constexpr (std::is_same_v<T, std::string>) return "string";
+    if constexpr (std::is_integral_v<T>) return "integer";
+    return "number";
+  }
+  std::string file_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+sim::Rgb rgb(const Reader& r, const std::string& key, const sim::Rgb& fallback) {
+  if (!r.has(key)) return fallback;
+  const auto v = r.numbers(key, 3);
+  return {v[0], v[1], v[2]};
+}
+
+sim::TagConfig tag(const Reader& r, const sim::TagConfig& fallback) {
+  r.only({"family", "id", "size", "pose"});
+  sim::TagConfig t = fallback;
+  t.family = r.get<std::string>("family", t.family);
+  t.id = r.get<int>("id", t.id);
+  t.size = r.get<double>("size", t.size);
+  return t;
+}
+
+// [x, y, yaw] on the table top.
+vpHomogeneousMatrix planar_pose(const Reader& r, const std::string& key) {
+  const auto v = r.numbers(key, 3);
+  return vpHomogeneousMatrix(vpTranslationVector(v[0], v[1], 0),
+                             vpRotationMatrix(vpRxyzVector(0, 0, v[2])));
+}
+
+// Camera frame from a look-at: image y points down the world z.
+vpHomogeneousMatrix look_at(const Reader& r, const std::vector<double>& eye,
+                            const std::vector<double>& target) {
+  vpColVector z({target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]});
+  if (z.frobeniusNorm() < 1e-9) r.fail("pose.target", "different from pose.eye", "the eye");
+  z.normalize();
+  vpColVector x = vpColVector::crossProd(z, vpColVector({0, 0, 1}));
+  if (x.frobeniusNorm() < 1e-6) r.fail("pose.target", "not straight below or above the eye", "-");
+  x.normalize();
+  const vpColVector y = vpColVector::crossProd(z, x);
+  vpHomogeneousMatrix M;
+  for (unsigned i = 0; i < 3; ++i) {
+    M[i][0] = x[i];
+    M[i][1] = y[i];
+    M[i][2] = z[i];
+    M[i][3] = eye[i];
+  }
+  return M;
+}
+
+ScenarioCamera camera(const Reader& r) {
+  r.only({"name", "mount", "width", "height", "px", "py", "u0", "v0", "pose"});
+  ScenarioCamera c;
+  c.name = r.as<std::string>("name");
+  const std::string mount = r.get<std::string>("mount", "fixed");
+  if (mount != "fixed" && mount != "wrist") r.fail("mount", "fixed or wrist", mount);
+  c.on_wrist = mount == "wrist";
+  c.view.width = r.get<unsigned>("width", 640);
+  c.view.height = r.get<unsigned>("height", 480);
+  if (c.view.width < 16 || c.view.height < 16) {
+    r.fail("width", "width, height >= 16", std::to_string(c.view.width) + " x " +
+                                               std::to_string(c.view.height));
+  }
+  const double px = r.as<double>("px"), py = r.get<double>("py", px);
+  if (!(px > 0) || !(py > 0)) r.fail("px", "px > 0 and py > 0", std::to_string(px));
+  c.view.cam.initPersProjWithoutDistortion(px, py, r.get<double>("u0", (c.view.width - 1) / 2.0),
+                                           r.get<double>("v0", (c.view.height - 1) / 2.0));
+  if (!c.on_wrist) {
+    const Reader p = r.child("pose");
+    p.only({"eye", "target"});
+    c.view.w_M_c = look_at(r, p.numbers("eye", 3), p.numbers("target", 3));
+  } else if (r.has("pose")) {
+    r.fail("pose", "absent for a wrist camera (its pose is the arm's e_M_c)", "given");
+  }
+  return c;
+}
+
+}  // namespace
+
+int first_camera(const Scenario& s, bool on_wrist) {
+  for (std::size_t i = 0; i < s.cameras.size(); ++i) {
+    if (s.cameras[i].on_wrist == on_wrist) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Scenario load_scenario(const std::string& path) {
+  if (!fs::is_regular_file(path)) {
+    throw std::invalid_argument("scenario '" + path + "': no such file");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("scenario '" + path + "': malformed YAML: " + e.what());
+  }
+  const Reader r(path, root, "");
+  r.only({"name", "arm", "table", "cameras", "objects", "bins", "randomisation", "time_limit",
+          "control_rate", "success", "physics", "lighting"});
+  Scenario s;
+  s.path = path;
+  s.name = r.get<std::string>("name", fs::path(path).stem().string());
+  sim::SimConfig& c = s.sim;
+
+  {
+    const Reader a = r.child("arm");
+    a.only({"urdf", "base_pose", "q_initial", "kp", "kd", "flange_link", "tcp_link",
+            "camera_link", "gripper_joint"});
+    fs::path urdf = a.as<std::string>("urdf");
+    if (urdf.is_relative()) urdf = fs::path(path).parent_path() / urdf;
+    c.arm.urdf_path = urdf.lexically_normal().string();
+    if (a.has("base_pose")) {
+      const auto b = a.numbers("base_pose", 6);
+      c.arm.w_M_b = vpHomogeneousMatrix(vpTranslationVector(b[0], b[1], b[2]),
+                                        vpRotationMatrix(vpRxyzVector(b[3], b[4], b[5])));
+    }
+    if (a.has("q_initial")) c.arm.q_initial = a.numbers("q_initial", 0);
+    if (a.has("kp")) c.arm.kp = a.numbers("kp", 0);
+    if (a.has("kd")) c.arm.kd = a.numbers("kd", 0);
+    c.arm.flange_link = a.get<std::string>("flange_link", c.arm.flange_link);
+    c.arm.tcp_link = a.get<std::string>("tcp_link", c.arm.tcp_link);
+    c.arm.camera_link = a.get<std::string>("camera_link", c.arm.camera_link);
+    c.arm.gripper_joint = a.get<std::string>("gripper_joint", c.arm.gripper_joint);
+  }
+  if (r.has("table")) {
+    const Reader t = r.child("table");
+    t.only({"size", "center", "thickness", "color", "reference_tag"});
+    if (t.has("size")) {
+      const auto v = t.numbers("size", 2);
+      c.table.size = {v[0], v[1]};
+    }
+    if (t.has("center")) {
+      const auto v = t.numbers("center", 2);
+      c.table.center = {v[0], v[1]};
+    }
+    c.table.thickness = t.get<double>("thickness", c.table.thickness);
+    c.table.color = rgb(t, "color", c.table.color);
+    if (t.has("reference_tag")) {
+      const Reader rt = t.child("reference_tag");
+      c.table.reference_tag = tag(rt, c.table.reference_tag);
+      if (rt.has("pose")) c.table.w_M_r = planar_pose(rt, "pose");
+    }
+  }
+  for (const Reader& cr : r.list("cameras")) s.cameras.push_back(camera(cr));
+  if (s.cameras.empty()) r.fail("cameras", "at least one camera", "[]");
+  for (const Reader& o : r.list("objects")) {
+    o.only({"name", "class", "shape", "size", "mass", "friction", "color", "tag", "pose",
+            "region"});
+    sim::ObjectConfig obj;
+    obj.name = o.as<std::string>("name");
+    obj.class_name = o.as<std::string>("class");
+    try {
+      obj.shape = sim::parse_shape(o.as<std::string>("shape"));
+    } catch (const std::invalid_argument&) {
+      o.fail("shape", "one of box, cylinder, sphere, pen", o.as<std::string>("shape"));
+    }
+    const auto size = o.numbers("size", 0);
+    if (size.empty() || size.size() > 3) o.fail("size", "1 to 3 numbers (see sort3.yaml)", Reader::dump(o.at("size")));
+    for (std::size_t k = 0; k < 3; ++k) obj.size[k] = k < size.size() ? size[k] : 0.0;
+    if (obj.shape == sim::ObjectShape::kCylinder && size.size() == 2) {
+      obj.size = {size[0], 0.0, size[1]};  // [diameter, height]
+    }
+    obj.mass = o.get<double>("mass", obj.mass);
+    obj.friction = o.get<double>("friction", obj.friction);
+    obj.color = rgb(o, "color", obj.color);
+    if (o.has("tag")) obj.tag = tag(o.child("tag"), obj.tag);
+    PlacementRegion region;
+    if (o.has("pose")) {
+      const auto p = o.numbers("pose", 3);
+      obj.w_M_o = sim::rest_pose(obj, p[0], p[1], p[2]);
+      region = {p[0], p[0], p[1], p[1], p[2], p[2]};
+    }
+    if (o.has("region")) {
+      const Reader g = o.child("region");
+      g.only({"x", "y", "yaw"});
+      const auto x = g.numbers("x", 2), y = g.numbers("y", 2);
+      const auto yaw = g.has("yaw") ? g.numbers("yaw", 2) : std::vector<double>{-M_PI, M_PI};
+      if (!(x[0] <= x[1]) || !(y[0] <= y[1]) || !(yaw[0] <= yaw[1])) {
+        g.fail("", "each range [min, max] with min <= max", Reader::dump(o.at("region")));
+      }
+      region = {x[0], x[1], y[0], y[1], yaw[0], yaw[1]};
+      if (!o.has("pose")) {
+        obj.w_M_o = sim::rest_pose(obj, (x[0] + x[1]) / 2, (y[0] + y[1]) / 2, (yaw[0] + yaw[1]) / 2);
+      }
+    }
+    if (!o.has("pose") && !o.has("region")) o.fail("pose", "a pose [x, y, yaw] or a region", "missing");
+    c.objects.push_back(obj);
+    s.regions.push_back(region);
+  }
+  for (const Reader& b : r.list("bins")) {
+    b.only({"name", "classes", "pose", "inner_size", "wall_height", "wall_thickness", "color",
+            "tag"});
+    sim::BinConfig bin;
+    bin.name = b.as<std::string>("name");
+    try {
+      bin.classes = b.at("classes").as<std::vector<std::string>>();
+    } catch (const YAML::Exception&) {
+      b.fail("classes", "a list of class names", Reader::dump(b.at("classes")));
+    }
+    bin.w_M_k = planar_pose(b, "pose");
+    if (b.has("inner_size")) {
+      const auto v = b.numbers("inner_size", 2);
+      bin.inner_size = {v[0], v[1]};
+    }
+    bin.wall_height = b.get<double>("wall_height", bin.wall_height);
+    bin.wall_thickness = b.get<double>("wall_thickness", bin.wall_thickness);
+    bin.color = rgb(b, "color", bin.color);
+    if (b.has("tag")) bin.tag = tag(b.child("tag"), bin.tag);
+    c.bins.push_back(bin);
+  }
+  if (r.has("randomisation")) {
+    const Reader g = r.child("randomisation");
+    g.only({"positions", "color_jitter", "lighting", "tag_ids", "table_texture", "image_noise"});
+    Randomisation& z = s.randomisation;
+    z.positions = g.get<bool>("positions", z.positions);
+    z.color_jitter = g.get<double>("color_jitter", z.color_jitter);
+    if (!(z.color_jitter >= 0 && z.color_jitter <= 0.5)) {
+      g.fail("color_jitter", "0 <= color_jitter <= 0.5", std::to_string(z.color_jitter));
+    }
+    z.lighting = g.get<bool>("lighting", z.lighting);
+    if (g.has("tag_ids")) {
+      const auto v = g.numbers("tag_ids", 2);
+      z.tag_ids = true;
+      z.tag_id_min = int(v[0]);
+      z.tag_id_max = int(v[1]);
+      if (z.tag_id_min < 0 || z.tag_id_max - z.tag_id_min + 1 < int(c.objects.size())) {
+        g.fail("tag_ids", "[min, max] with min >= 0 and at least one id per object",
+               Reader::dump(g.at("tag_ids")));
+      }
+    }
+    z.table_texture = g.get<bool>("table_texture", z.table_texture);
+    z.image_noise = g.get<double>("image_noise", z.image_noise);
+    if (!(z.image_noise >= 0)) g.fail("image_noise", "image_noise >= 0", std::to_string(z.image_noise));
+  }
+  if (r.has("lighting")) {
+    const Reader l = r.child("lighting");
+    l.only({"direction", "ambient", "diffuse", "background", "samples"});
+    if (l.has("direction")) {
+      const auto d = l.numbers("direction", 3);
+      s.render.light_direction = {d[0], d[1], d[2]};
+    }
+    s.render.ambient = l.get<double>("ambient", s.render.ambient);
+    s.render.diffuse = l.get<double>("diffuse", s.render.diffuse);
+    s.render.background = rgb(l, "background", s.render.background);
+    s.render.samples = l.get<int>("samples", s.render.samples);
+  }
+  s.time_limit = r.get<double>("time_limit", s.time_limit);
+  if (!(s.time_limit > 0)) r.fail("time_limit", "time_limit > 0", std::to_string(s.time_limit));
+  s.control_rate = r.get<double>("control_rate", s.control_rate);
+  if (!(s.control_rate >= 1 && s.control_rate <= 1000)) {
+    r.fail("control_rate", "1 <= control_rate <= 1000", std::to_string(s.control_rate));
+  }
+  if (r.has("success")) {
+    const Reader g = r.child("success");
+    g.only({"margin", "max_speed", "arm_clearance", "settle_time"});
+    s.success.margin = g.get<double>("margin", s.success.margin);
+    s.success.max_speed = g.get<double>("max_speed", s.success.max_speed);
+    s.success.arm_clearance = g.get<double>("arm_clearance", s.success.arm_clearance);
+    s.success.settle_time = g.get<double>("settle_time", s.success.settle_time);
+  }
+  if (r.has("physics")) {
+    const Reader p = r.child("physics");
+    p.only({"integrator_accuracy", "contact_stiffness", "contact_dissipation",
+            "sleep_resting_objects", "sleep_wake_distance"});
+    c.integrator_accuracy = p.get<double>("integrator_accuracy", c.integrator_accuracy);
+    c.contact_stiffness = p.get<double>("contact_stiffness", c.contact_stiffness);
+    c.contact_dissipation = p.get<double>("contact_dissipation", c.contact_dissipation);
+    c.sleep_resting_objects = p.get<bool>("sleep_resting_objects", c.sleep_resting_objects);
+    c.sleep_wake_distance = p.get<double>("sleep_wake_distance", c.sleep_wake_distance);
+  }
+  try {
+    c.validate();
+    s.render.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("scenario '" + path + "': " + e.what());
+  }
+  return s;
+}
+
+sim::SimConfig sample_episode(const Scenario& s, std::uint64_t seed, sim::RenderConfig* render) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto uniform = [&](double a, double b) { return a + (b - a) * u01(rng); };
+  sim::SimConfig c = s.sim;
+  const Randomisation& z = s.randomisation;
+  if (z.positions) {
+    // Rejection sampling: each object in its region, clear of the ones placed before it.
+    for (int attempt = 0;; ++attempt) {
+      if (attempt == 1000) {
+        throw std::runtime_error("scenario '" + s.path + "': seed " + std::to_string(seed) +
+                                 ": no placement without overlap in 1000 draws; widen the regions");
+      }
+      for (std::size_t i = 0; i < c.objects.size(); ++i) {
+        const PlacementRegion& g = s.regions[i];
+        c.objects[i].w_M_o = sim::rest_pose(c.objects[i], uniform(g.x_min, g.x_max),
+                                            uniform(g.y_min, g.y_max),
+                                            uniform(g.yaw_min, g.yaw_max));
+      }
+      try {
+        c.validate();
+        break;
+      } catch (const std::invalid_argument&) {
+        continue;
+      }
+    }
+  }
+  for (sim::ObjectConfig& o : c.objects) {
+    for (double& ch : o.color) ch = std::clamp(ch + uniform(-z.color_jitter, z.color_jitter), 0.0, 1.0);
+  }
+  if (z.tag_ids) {
+    std::set<int> used;
+    for (sim::ObjectConfig& o : c.objects) {
+      int id = 0;
+      do {
+        id = z.tag_id_min + int(u01(rng) * (z.tag_id_max - z.tag_id_min + 1));
+      } while (!used.insert(id).second);
+      o.tag.id = std::min(id, z.tag_id_max);
+    }
+  }
+  if (z.table_texture) {
+    // Seeded wood-like noise around the table colour.
+    cv::Mat noise(256, 256, CV_32FC1);
+    cv::RNG cvrng(seed ^ 0x9e3779b97f4a7c15ULL);
+    cvrng.fill(noise, cv::RNG::NORMAL, 0, 1);
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 6, 1.5);
+    cv::normalize(noise, noise, -1, 1, cv::NORM_MINMAX);
+    cv::Mat tex(256, 256, CV_8UC3);
+    for (int y = 0; y < 256; ++y) {
+      for (int x = 0; x < 256; ++x) {
+        const double k = 1 + 0.12 * noise.at<float>(y, x);
+        cv::Vec3b& p = tex.at<cv::Vec3b>(y, x);
+        for (int ch = 0; ch < 3; ++ch) p[ch] = cv::saturate_cast<uchar>(255 * c.table.color[ch] * k);
+      }
+    }
+    c.table.texture = tex;
+  }
+  if (render) {
+    *render = s.render;
+    render->noise_sigma = z.image_noise;
+    render->noise_seed = seed;
+    if (z.lighting) {
+      const double az = uniform(-M_PI, M_PI), el = uniform(0.6, 1.3);
+      render->light_direction = {-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
+                                 -std::sin(el)};
+      render->ambient = uniform(0.3, 0.5);
+      render->diffuse = uniform(0.4, 0.65);
+    }
+  }
+  return c;
+}
+
+}  // namespace vbc::app

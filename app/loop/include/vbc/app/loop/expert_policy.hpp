@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// The visual-servo expert (`vbc sim --policy expert`): each tick the wrist camera image is
+/// searched for AprilTags (perception's TagDetector), the target's and the bin's tag poses are
+/// estimated (estimate_tag_pose), and control's PickPlaceSkill turns them into joint
+/// velocities and a gripper command. A fixed scene camera, when the scenario has one, gives
+/// the tags' rough poses so the arm can steer toward a tag the wrist camera does not see yet.
+/// Ground truth is used only to choose the phase (held? dropped? placed?) and the object's
+/// class (hence its bin and grasp height): what the learned policy will replace.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vbc/app/io/servo_plot.hpp"
+#include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/control/joint_homing.hpp"
+#include "vbc/control/pick_place_skill.hpp"
+#include "vbc/perception/tag_detector.hpp"
+
+namespace vbc::app {
+
+/// Settings of the expert.
+struct ExpertConfig {
+  control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
+  perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  int max_attempts = 3;       ///< tries per object (a failed phase restarts it)
+  int scene_every = 15;       ///< re-detect in the scene camera every this many ticks
+  /// Between objects the arm returns to its start posture in joint space, within the skill's
+  /// velocity and acceleration limits: steering straight from a bin to the next object could
+  /// fold the arm.
+  control::JointHomingConfig home;
+  /// One step of an explicit plan: put the object of this name into the bin of this name.
+  struct PlanStep {
+    std::string object, bin;
+  };
+  /// Empty (default): every object goes to the first bin that accepts its class, in the
+  /// scenario's order. Otherwise exactly these steps, in this order (`vbc run`: the task shown
+  /// in a demonstration); objects not in the plan are left alone. reset() throws
+  /// std::invalid_argument for a name the scenario lacks or an object planned twice.
+  std::vector<PlanStep> plan;
+};
+
+/// How the gripper met an object at grasp (ground truth), for the alignment report.
+struct GraspAlignment {
+  std::uint64_t seed = 0;
+  std::string object;
+  double horizontal_m = 0;  ///< TCP to the intended grasp point (the centre; a pen: off-centre
+                            ///< along its length), in the object's horizontal plane [m]
+  double vertical_m = 0;    ///< along the vertical [m]
+  double yaw_rad = 0;       ///< pads' axis against the object's grasp axis, modulo pi [rad]
+};
+
+/// The distribution of grasp alignment errors (count, mean, median, p95, max of the horizontal
+/// and vertical offsets [m] and the yaw [rad]) and every grasp, for the JSON report.
+nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps);
+/// One line for humans: "grasp alignment over N grasps: horizontal mean ... mm, ...".
+std::string grasp_alignment_summary(const std::vector<GraspAlignment>& grasps);
+
+/// The visual-servo expert policy.
+class ExpertPolicy : public Policy {
+ public:
+  explicit ExpertPolicy(ExpertConfig config = {});
+  ~ExpertPolicy() override;
+
+  std::string name() const override { return "expert"; }
+  bool uses_ground_truth() const override { return true; }
+  bool uses_images() const override { return true; }
+  std::vector<std::string> uses() const override {
+    return {"wrist camera: tags (visual servo)", "scene camera: tags (rough poses)",
+            "ground truth: phase and class", "arm state and kinematics"};
+  }
+  /// The wrist camera every tick, the scene camera every scene_every ticks.
+  bool wants_image(std::size_t camera, long tick) const override;
+  /// @throws std::invalid_argument for an invalid config, a scenario without a wrist camera,
+  /// an object no bin accepts or an unknown tag family.
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  Action act(const Observation& obs) override;
+
+  /// Writes one servo-error PNG per episode into `dir` (episode_<seed>.png).
+  void set_plot_dir(std::filesystem::path dir) { plot_dir_ = std::move(dir); }
+  /// Grasp alignments of every episode run so far.
+  const std::vector<GraspAlignment>& grasp_alignments() const { return alignments_; }
+  /// Writes the pending plot (done automatically when an episode ends or the next starts).
+  void flush_plot();
+
+ private:
+  struct Episode;
+  ExpertConfig config_;
+  std::filesystem::path plot_dir_;
+  std::vector<GraspAlignment> alignments_;
+  std::unique_ptr<Episode> ep_;
+};
+
+}  // namespace vbc::app

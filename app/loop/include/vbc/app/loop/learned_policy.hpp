@@ -1,0 +1,89 @@
+#pragma once
+/// @file
+/// The learned policy (`vbc sim --policy MODEL_DIR`): behaviour cloning in the loop, without
+/// ground truth.
+///
+/// Every `scene_every` ticks (10 Hz at sort3's 30 Hz) it looks at the scene camera: detects
+/// the AprilTags, takes each object tag's pose (the scenario's tag sizes and camera
+/// calibration), crops the image around each object as the training data was cropped (the
+/// projected bounding box of the object's shape, object_roi.hpp) and runs the CNN
+/// (policy::PolicyModel, OpenCV DNN). The object head names each object's class: until its
+/// class is settled an object is cropped once per class shape and the votes go to the class
+/// that recognises its own crop (class_frames frames); the class chooses the bin (the
+/// scenario's bins and the classes they accept) and the grasp geometry. The action head, on
+/// the crop of the object being handled, feeds PhaseDecider (the PhaseFilter's ordered vote
+/// and the skill's completion), which chooses the phase; ServoDriver runs control's
+/// PickPlaceSkill on the wrist camera, as the expert does. Objects are handled nearest to the
+/// arm base first; one already inside a bin is left there.
+///
+/// Inputs: the scene and wrist images, the arm (joints, kinematics, gripper sensor), the tool
+/// calibration e_M_tcp, and from the scenario the cameras, the arm base pose, the bins, the
+/// object tags' family and size and each class's shape. Never the objects' poses or classes.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/phase_decider.hpp"
+#include "vbc/control/joint_homing.hpp"
+#include "vbc/control/skill_config.hpp"
+#include "vbc/perception/tag_detector.hpp"
+
+namespace vbc::app {
+
+struct LearnedPolicyConfig {
+  control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
+  perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  PhaseDeciderConfig decider;              ///< the CNN phase vote and the skill's completion
+  /// Between objects the arm returns to its start posture in joint space (as the expert).
+  control::JointHomingConfig home;
+  int scene_every = 3;      ///< look at the scene camera every this many ticks (>= 1)
+  int class_frames = 5;     ///< classified scene frames before an object's class is settled
+  double give_up_s = 5.0;   ///< done when no object tag was seen for this long [s]
+
+  /// @throws std::invalid_argument "LearnedPolicyConfig::<field> = <v>. Violated constraint: ..."
+  void validate() const;
+};
+
+class LearnedPolicy : public Policy {
+ public:
+  /// Loads `model_dir` (model.onnx, model.json).
+  /// @throws std::runtime_error naming the directory when the model is missing or malformed;
+  /// std::invalid_argument for an invalid config.
+  explicit LearnedPolicy(const std::filesystem::path& model_dir, LearnedPolicyConfig config = {});
+  ~LearnedPolicy() override;
+
+  std::string name() const override;
+  bool uses_ground_truth() const override { return false; }
+  bool uses_images() const override { return true; }
+  std::vector<std::string> uses() const override;
+  /// The wrist camera every tick, the scene camera every scene_every ticks.
+  bool wants_image(std::size_t camera, long tick) const override;
+  /// @throws std::invalid_argument when the model's classes do not fit the scenario
+  /// (match_classes), or the scenario lacks a scene or a wrist camera.
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  Action act(const Observation& obs) override;
+
+  /// Counts over every episode so far: phase transitions decided with the CNN and by the
+  /// fallback, scene frames classified, crops run, objects given up.
+  nlohmann::json stats() const;
+
+ private:
+  struct Episode;
+  void look(const Observation& obs);
+  bool choose_target(const Observation& obs);
+
+  std::filesystem::path model_dir_;
+  LearnedPolicyConfig config_;
+  struct Model;
+  std::unique_ptr<Model> model_;
+  std::unique_ptr<Episode> ep_;
+  long scene_frames_ = 0, crops_ = 0, given_up_ = 0, cnn_ = 0, fallback_ = 0;
+};
+
+}  // namespace vbc::app

@@ -1,0 +1,308 @@
+#include "vbc/app/loop/episode_runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include <opencv2/videoio.hpp>
+#include <visp3/core/vpVelocityTwistMatrix.h>
+
+#include "vbc/app/loop/expert_policy.hpp"
+#include "vbc/app/loop/learned_policy.hpp"
+#include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/loop/scripted_policy.hpp"
+#include "vbc/common/atomic_file.hpp"
+#include "vbc/control/phase.hpp"
+#include "vbc/policy/episode_writer.hpp"
+#include "vbc/sim/renderer.hpp"
+#include "vbc/sim/world.hpp"
+
+namespace vbc::app {
+
+namespace fs = std::filesystem;
+
+Policy::~Policy() = default;
+
+std::vector<std::string> Policy::uses() const {
+  std::vector<std::string> u;
+  if (uses_images()) u.emplace_back("cameras");
+  if (uses_ground_truth()) u.emplace_back("ground truth");
+  u.emplace_back("arm state and kinematics");
+  return u;
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& name) {
+  if (name == "scripted") return std::make_unique<ScriptedPolicy>();
+  if (name == "expert") return std::make_unique<ExpertPolicy>();
+  if (fs::is_directory(name)) return std::make_unique<LearnedPolicy>(name);
+  throw std::invalid_argument("--policy = " + name +
+                              ". Violated constraint: a known policy (scripted, expert) or a "
+                              "model directory (model.json, model.onnx)");
+}
+
+namespace {
+
+policy::CameraSpec camera_spec(const ScenarioCamera& c) {
+  policy::CameraSpec s;
+  s.name = c.name;
+  s.width_px = int(c.view.width);
+  s.height_px = int(c.view.height);
+  s.px = c.view.cam.get_px();
+  s.py = c.view.cam.get_py();
+  s.u0 = c.view.cam.get_u0();
+  s.v0 = c.view.cam.get_v0();
+  return s;
+}
+
+}  // namespace
+
+struct EpisodeRunner::Impl {
+  Scenario scenario;
+  RunOptions options;
+  std::unique_ptr<sim::Renderer> renderer;
+  cv::VideoWriter video;
+  fs::path video_temp;
+  bool video_frames = false;
+  int scene_camera = -1;
+  int wrist_camera = -1;  // recorded only with options.record_wrist
+
+  sim::Renderer& ensure_renderer() {
+    if (!renderer) renderer = std::make_unique<sim::Renderer>(scenario.render);
+    return *renderer;
+  }
+};
+
+EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->scenario = std::move(scenario);
+  impl_->options = std::move(options);
+  impl_->scene_camera = first_camera(impl_->scenario, false);
+  if ((!impl_->options.video.empty() || !impl_->options.record_dir.empty()) &&
+      impl_->scene_camera < 0) {
+    throw std::invalid_argument("scenario '" + impl_->scenario.path +
+                                "': recording needs a fixed (scene) camera");
+  }
+  if (impl_->options.record_wrist && !impl_->options.record_dir.empty()) {
+    impl_->wrist_camera = first_camera(impl_->scenario, true);
+    if (impl_->wrist_camera < 0) {
+      throw std::invalid_argument("scenario '" + impl_->scenario.path +
+                                  "': --wrist needs a wrist camera (cameras[].mount: wrist)");
+    }
+  }
+  if (impl_->options.video_every < 1) {
+    throw std::invalid_argument("RunOptions::video_every = " + std::to_string(impl_->options.video_every) +
+                                ". Violated constraint: video_every >= 1");
+  }
+  if (!impl_->options.video.empty()) {
+    const fs::path& v = impl_->options.video;
+    if (v.has_parent_path() && !fs::is_directory(v.parent_path())) {
+      throw std::invalid_argument("--video " + v.string() + ": folder '" +
+                                  v.parent_path().string() + "' does not exist");
+    }
+    const sim::CameraView& view = impl_->scenario.cameras[impl_->scene_camera].view;
+    impl_->video_temp = common::temporary_sibling(v);
+    impl_->video.open(impl_->video_temp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                      impl_->scenario.control_rate / impl_->options.video_every,
+                      cv::Size(int(view.width), int(view.height)));
+    if (!impl_->video.isOpened()) {
+      throw std::runtime_error("--video " + v.string() + ": OpenCV cannot open an mp4 writer");
+    }
+  }
+}
+
+EpisodeRunner::~EpisodeRunner() {
+  try {
+    finish();
+  } catch (...) {
+    // Destructors do not throw; finish() reports errors when called explicitly.
+  }
+}
+
+void EpisodeRunner::finish() {
+  Impl& m = *impl_;
+  if (!m.video.isOpened()) return;
+  m.video.release();
+  if (m.video_frames) {
+    common::commit_file(m.video_temp, m.options.video);
+  } else {
+    std::error_code ec;
+    fs::remove(m.video_temp, ec);
+  }
+}
+
+EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
+  Impl& m = *impl_;
+  const Scenario& sc = m.scenario;
+  const auto wall0 = std::chrono::steady_clock::now();
+  sim::RenderConfig render_config;
+  const sim::SimConfig cfg = sample_episode(sc, seed, &render_config);
+  sim::World world(cfg);
+  policy.reset(sc, seed);
+
+  const bool record = !m.options.record_dir.empty();
+  const bool video_open = m.video.isOpened();
+  const bool render = policy.uses_images() || record || video_open;
+  if (render) m.ensure_renderer().set_config(render_config);
+
+  GroundTruth truth;
+  truth.w_M_b = world.w_M_b();
+  truth.e_M_tcp = world.w_M_e().inverse() * world.w_M_tcp();
+  for (const sim::ObjectConfig& o : cfg.objects) truth.objects.push_back({o.name, o.class_name, o, o.w_M_o});
+  for (const sim::BinConfig& b : cfg.bins) truth.bins.push_back({b.name, b});
+
+  std::unique_ptr<policy::EpisodeWriter> writer;
+  if (record) {
+    policy::DatasetInfo info;
+    std::set<std::string> classes;
+    for (const sim::ObjectConfig& o : sc.sim.objects) classes.insert(o.class_name);
+    info.object_classes.assign(classes.begin(), classes.end());
+    for (const auto& p : control::kPhaseNames) info.action_classes.emplace_back(p);
+    info.fps = sc.control_rate;
+    info.cameras.push_back(camera_spec(sc.cameras[m.scene_camera]));
+    if (m.wrist_camera >= 0) info.cameras.push_back(camera_spec(sc.cameras[m.wrist_camera]));
+    info.source = "vbc sim --policy " + policy.name();
+    policy::EpisodeInfo ep;
+    ep.seed = seed;
+    ep.scenario = sc.name;
+    for (const sim::ObjectConfig& o : cfg.objects) ep.objects.push_back({o.name, o.class_name});
+    ep.camera = info.cameras.front();
+    writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep);
+  }
+
+  const double dt = 1.0 / sc.control_rate;
+  const double t0 = world.time();
+  Observation obs;
+  obs.arm = &world.arm();
+  obs.cameras = &sc.cameras;
+  obs.e_M_tcp = truth.e_M_tcp;
+  EpisodeResult result;
+  result.seed = seed;
+  bool done = false;
+  long tick = 0;
+  // Steps the world; a stall ends the episode as it stands (false), recorded in the result.
+  auto step_or_stall = [&](double seconds) {
+    try {
+      world.step(seconds);
+      return true;
+    } catch (const sim::SimulationStalled& e) {
+      result.stalled = true;
+      result.stall = e.what();
+      return false;
+    }
+  };
+  while (world.time() - t0 < sc.time_limit - 1e-9) {
+    obs.t = world.time() - t0;
+    obs.w_M_c.clear();
+    for (const ScenarioCamera& c : sc.cameras) {
+      obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
+    }
+    obs.images.assign(sc.cameras.size(), cv::Mat());
+    const bool want_video = video_open && tick % m.options.video_every == 0;
+    if (render) {
+      const std::vector<sim::Visual> visuals = world.visuals();
+      for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
+        const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
+                              (record && int(i) == m.wrist_camera);
+        if (!recorded && !policy.wants_image(i, tick)) continue;
+        sim::CameraView view = sc.cameras[i].view;
+        view.w_M_c = obs.w_M_c[i];
+        obs.images[i] = m.renderer->render(visuals, view);
+      }
+    }
+    if (policy.uses_ground_truth()) {
+      for (std::size_t i = 0; i < truth.objects.size(); ++i) truth.objects[i].w_M_o = world.w_M_o(i);
+      truth.grasped = world.grasped_object();
+      obs.truth = &truth;
+    } else {
+      obs.truth = nullptr;
+    }
+    const Action action = policy.act(obs);
+    ++tick;
+    if (render && m.scene_camera >= 0) {
+      const cv::Mat& frame = obs.images[m.scene_camera];
+      if (want_video) {
+        m.video.write(frame);
+        m.video_frames = true;
+      }
+      if (writer) {
+        policy::FrameLabels labels;
+        labels.t = obs.t;
+        labels.action = action.phase;
+        labels.target_object = action.target_object;
+        for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
+          if (cfg.objects[i].name != action.target_object) continue;
+          labels.target_class = cfg.objects[i].class_name;
+          const sim::CameraView& view = sc.cameras[m.scene_camera].view;
+          labels.roi_px = project_object_box(cfg.objects[i], view.w_M_c.inverse() * world.w_M_o(i), view.cam,
+                                             cv::Size(int(view.width), int(view.height)));
+        }
+        const vpColVector q = world.arm().q(), dq = world.arm().qdot();
+        labels.q.assign(q.data, q.data + q.size());
+        labels.dq.assign(dq.data, dq.data + dq.size());
+        if (action.qdot.size() == world.arm().dof()) {
+          const vpColVector v_c = vpVelocityTwistMatrix(world.arm().e_M_c().inverse()) *
+                                  world.arm().e_J_e() * action.qdot;
+          for (unsigned k = 0; k < 6; ++k) labels.v_c[k] = v_c[k];
+        }
+        labels.gripper = 1.0 - std::clamp(action.gripper / world.arm().gripper_max_opening(), 0.0, 1.0);
+        writer->add_frame(frame, labels, m.wrist_camera >= 0 ? obs.images[m.wrist_camera] : cv::Mat());
+      }
+    }
+    if (action.done) {
+      done = true;
+      break;
+    }
+    if (world.arm().command(action.qdot, action.gripper) == sim::CommandStatus::kRejected) {
+      world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0), action.gripper);
+    }
+    if (!step_or_stall(dt)) break;
+  }
+  result.timed_out = !done && !result.stalled;
+  result.duration_s = world.time() - t0;
+  // Settle with the arm held still, then judge (a stalled simulation is judged as it stands).
+  world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0),
+                      world.arm().gripper_opening() + 0.01);
+  if (!result.stalled) step_or_stall(sc.success.settle_time);
+  result.sim_time_s = world.time();
+  result.integrator_steps = world.integrator_steps();
+
+  double wall_top = 0;
+  for (const sim::BinConfig& b : cfg.bins) wall_top = std::max(wall_top, b.wall_height);
+  result.arm_clear = world.grasped_object() < 0 &&
+                     world.w_M_tcp()[2][3] > wall_top + sc.success.arm_clearance;
+  bool all = true;
+  for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
+    const sim::ObjectConfig& o = cfg.objects[i];
+    const vpHomogeneousMatrix w_M_o = world.w_M_o(i);
+    Placement p;
+    p.object = o.name;
+    p.class_name = o.class_name;
+    const bool resting = world.object_speed(i) < sc.success.max_speed &&
+                         w_M_o[2][3] < sim::half_height(o) + 0.01 &&
+                         world.grasped_object() != int(i);
+    double best = -1;
+    for (const sim::BinConfig& b : cfg.bins) {
+      const vpColVector p_k = b.w_M_k.inverse() * vpColVector({w_M_o[0][3], w_M_o[1][3], 0.0, 1.0});
+      const bool inside = std::abs(p_k[0]) <= b.inner_size[0] / 2 - sc.success.margin &&
+                          std::abs(p_k[1]) <= b.inner_size[1] / 2 - sc.success.margin;
+      const bool accepts = std::find(b.classes.begin(), b.classes.end(), o.class_name) != b.classes.end();
+      if (inside && resting) {
+        p.bin = b.name;
+        p.correct = accepts;
+      }
+      if (accepts && best < 0) best = std::hypot(p_k[0], p_k[1]);
+    }
+    p.error_m = best;
+    all = all && p.correct;
+    result.placed.push_back(p);
+  }
+  result.success = all && result.arm_clear && !result.stalled;
+  if (writer) writer->finish(result.success);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
+}
+
+}  // namespace vbc::app

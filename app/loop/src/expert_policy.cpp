@@ -1,0 +1,370 @@
+#include "vbc/app/loop/expert_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <visp3/core/vpImage.h>
+#include <visp3/core/vpImageConvert.h>
+
+#include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/servo_driver.hpp"
+#include "vbc/perception/tag_family.hpp"
+#include "vbc/perception/tag_pose.hpp"
+
+namespace vbc::app {
+
+using control::Phase;
+using control::SkillStatus;
+
+namespace {
+
+// ExpertConfig::plan: the bin of every object (-1 when unplanned) and the order of the steps.
+void apply_plan(const Scenario& scenario, const std::vector<ExpertConfig::PlanStep>& plan,
+                std::vector<int>* bin_of, std::vector<std::size_t>* order) {
+  const sim::SimConfig& cell = scenario.sim;
+  bin_of->assign(cell.objects.size(), -1);
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const std::string where = "ExpertConfig::plan[" + std::to_string(k) + "]";
+    const auto o = std::find_if(cell.objects.begin(), cell.objects.end(),
+                                [&](const sim::ObjectConfig& x) { return x.name == plan[k].object; });
+    const auto b = std::find_if(cell.bins.begin(), cell.bins.end(),
+                                [&](const sim::BinConfig& x) { return x.name == plan[k].bin; });
+    if (o == cell.objects.end() || b == cell.bins.end()) {
+      throw std::invalid_argument(where + " = {" + plan[k].object + ", " + plan[k].bin +
+                                  "}. Violated constraint: an object and a bin of scenario '" +
+                                  scenario.path + "'");
+    }
+    const auto i = static_cast<std::size_t>(o - cell.objects.begin());
+    if ((*bin_of)[i] >= 0) {
+      throw std::invalid_argument(where + ".object = " + plan[k].object +
+                                  ". Violated constraint: each object planned once");
+    }
+    (*bin_of)[i] = static_cast<int>(b - cell.bins.begin());
+    order->push_back(i);
+  }
+}
+
+double wrap_half_turn(double a) {  // to [-pi/2, pi/2): an axis, not a direction
+  a = std::fmod(a + M_PI / 2, M_PI);
+  if (a < 0) a += M_PI;
+  return a - M_PI / 2;
+}
+
+}  // namespace
+
+nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps) {
+  std::vector<double> h, v, y;
+  nlohmann::json each = nlohmann::json::array();
+  for (const GraspAlignment& g : grasps) {
+    h.push_back(g.horizontal_m);
+    v.push_back(std::fabs(g.vertical_m));
+    y.push_back(g.yaw_rad);
+    each.push_back({{"seed", g.seed}, {"object", g.object}, {"horizontal_m", g.horizontal_m},
+                    {"vertical_m", g.vertical_m}, {"yaw_rad", g.yaw_rad}});
+  }
+  auto summary = [](std::vector<double> x) {
+    const ErrorSummary s = summarize(std::move(x));
+    return nlohmann::json{{"count", s.count}, {"mean", s.mean}, {"median", s.median},
+                          {"p95", s.p95}, {"max", s.max}};
+  };
+  return {{"horizontal_m", summary(h)}, {"abs_vertical_m", summary(v)}, {"yaw_rad", summary(y)},
+          {"grasps", each}};
+}
+
+std::string grasp_alignment_summary(const std::vector<GraspAlignment>& grasps) {
+  std::vector<double> h, y;
+  for (const GraspAlignment& g : grasps) {
+    h.push_back(g.horizontal_m * 1e3);
+    y.push_back(g.yaw_rad * 180.0 / M_PI);
+  }
+  const ErrorSummary sh = summarize(h), sy = summarize(y);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "grasp alignment over %zu grasps: horizontal mean %.2f, median %.2f, p95 %.2f, "
+                "max %.2f mm; yaw mean %.2f, p95 %.2f, max %.2f deg",
+                sh.count, sh.mean, sh.median, sh.p95, sh.max, sy.mean, sy.p95, sy.max);
+  return buf;
+}
+
+struct ExpertPolicy::Episode {
+  const Scenario* scenario = nullptr;
+  std::uint64_t seed = 0;
+  int wrist = -1, scene = -1;  // camera indices
+  std::unique_ptr<perception::TagDetector> detector;
+  std::unique_ptr<ServoDriver> driver;  // the wrist camera and the skill, one object at a time
+  std::vector<int> bin_of;      // bin of each object; -1: not in the plan, left alone
+  std::vector<std::size_t> order;  // objects in the order they are handled
+  std::vector<vpHomogeneousMatrix> k_M_slot;  // place point of each object in its bin
+  std::vector<bool> handled;
+  std::vector<std::pair<perception::TagDetection, vpHomogeneousMatrix>> scene_tags;  // b_M_t
+  int target = -1;
+  bool object_over = false;
+  bool finished = false;
+  int attempts = 0;
+  Phase phase = Phase::kApproach;
+  std::optional<control::SkillCommand> last;
+  bool was_holding = false;
+  long ticks = 0;
+  std::vector<ServoTraceSample> trace;
+  bool plotted = false;
+  std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
+};
+
+ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
+  control::validate(config_.skill);
+  config_.detector.validate();
+  if (config_.max_attempts < 1) {
+    throw std::invalid_argument("ExpertConfig::max_attempts = " +
+                                std::to_string(config_.max_attempts) +
+                                ". Violated constraint: max_attempts >= 1");
+  }
+  config_.home.validate();
+  if (config_.scene_every < 1) {
+    throw std::invalid_argument("ExpertConfig::scene_every = " +
+                                std::to_string(config_.scene_every) +
+                                ". Violated constraint: scene_every >= 1");
+  }
+}
+
+ExpertPolicy::~ExpertPolicy() {
+  try {
+    flush_plot();
+  } catch (const std::exception& e) {
+    spdlog::warn("expert: {}", e.what());
+  }
+}
+
+void ExpertPolicy::flush_plot() {
+  if (!ep_ || ep_->plotted || plot_dir_.empty() || ep_->trace.empty()) return;
+  ep_->plotted = true;
+  char name[64];
+  std::snprintf(name, sizeof name, "episode_%06llu.png",
+                static_cast<unsigned long long>(ep_->seed));
+  write_servo_plot(plot_dir_ / name, ep_->trace,
+                   "expert, " + ep_->scenario->name + ", seed " + std::to_string(ep_->seed));
+}
+
+void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
+  flush_plot();
+  auto ep = std::make_unique<Episode>();
+  ep->scenario = &scenario;
+  ep->seed = seed;
+  ep->wrist = first_camera(scenario, true);
+  ep->scene = first_camera(scenario, false);
+  if (ep->wrist < 0) {
+    throw std::invalid_argument("scenario '" + scenario.path +
+                                "': the expert needs a wrist camera (cameras[].mount: wrist)");
+  }
+  const sim::SimConfig& cell = scenario.sim;
+  if (!config_.plan.empty()) apply_plan(scenario, config_.plan, &ep->bin_of, &ep->order);
+  for (std::size_t i = 0; i < cell.objects.size() && config_.plan.empty(); ++i) {
+    int bin = -1;
+    for (std::size_t b = 0; b < cell.bins.size() && bin < 0; ++b) {
+      const auto& cls = cell.bins[b].classes;
+      if (std::find(cls.begin(), cls.end(), cell.objects[i].class_name) != cls.end()) {
+        bin = static_cast<int>(b);
+      }
+    }
+    if (bin < 0) {
+      throw std::invalid_argument("scenario '" + scenario.path + "': no bin accepts objects[" +
+                                  std::to_string(i) + "] of class '" +
+                                  cell.objects[i].class_name + "'");
+    }
+    ep->bin_of.push_back(bin);
+    ep->order.push_back(i);
+  }
+  // Slots: the objects of one bin side by side along its y axis.
+  ep->k_M_slot.resize(cell.objects.size());
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) {
+    std::vector<std::size_t> mine;
+    for (std::size_t i = 0; i < cell.objects.size(); ++i) {
+      if (ep->bin_of[i] == static_cast<int>(b)) mine.push_back(i);
+    }
+    const std::vector<vpHomogeneousMatrix> slots = bin_slots(cell.bins[b], mine.size());
+    for (std::size_t j = 0; j < mine.size(); ++j) ep->k_M_slot[mine[j]] = slots[j];
+  }
+  ep->handled.assign(cell.objects.size(), false);
+  for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
+  perception::TagDetectorConfig d = config_.detector;
+  d.families = scenario_tag_families(cell);
+  if (d.families.empty()) d.families.push_back(perception::TagFamily::k36h11);
+  ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
+                                                      config_.skill.servo.max_joint_acceleration);
+  ep_ = std::move(ep);
+}
+
+bool ExpertPolicy::wants_image(std::size_t camera, long tick) const {
+  if (!ep_) return true;
+  if (static_cast<int>(camera) == ep_->wrist) return true;
+  return static_cast<int>(camera) == ep_->scene && tick % config_.scene_every == 0;
+}
+
+Action ExpertPolicy::act(const Observation& obs) {
+  Action action;
+  const sim::ArmInterface* arm = obs.arm;
+  if (arm != nullptr) action.qdot = vpColVector(static_cast<unsigned int>(arm->dof()), 0.0);
+  if (!ep_ || arm == nullptr || obs.truth == nullptr || obs.cameras == nullptr) return action;
+  Episode& ep = *ep_;
+  const GroundTruth& truth = *obs.truth;
+  const std::size_t n = truth.objects.size();
+  if (ep.handled.size() != n || ep.bin_of.size() != n) return action;  // not this scenario
+  try {
+    auto placed = [&](std::size_t i) {
+      const sim::BinConfig& bin = truth.bins.at(static_cast<std::size_t>(ep.bin_of[i])).config;
+      const vpHomogeneousMatrix k_M_o = bin.w_M_k.inverse() * truth.objects[i].w_M_o;
+      return std::fabs(k_M_o[0][3]) < 0.5 * bin.inner_size[0] &&
+             std::fabs(k_M_o[1][3]) < 0.5 * bin.inner_size[1] &&
+             k_M_o[2][3] < bin.wall_height + 0.1 && truth.grasped != static_cast<int>(i);
+    };
+    const double period = 1.0 / ep.scenario->control_rate;
+    const vpHomogeneousMatrix e_M_c = arm->e_M_c();
+
+    // Fixed scene camera: rough tag poses in the arm base, kept when a tag is hidden.
+    if (ep.scene >= 0 && ep.ticks % config_.scene_every == 0 &&
+        static_cast<std::size_t>(ep.scene) < obs.images.size() && !obs.images[ep.scene].empty()) {
+      const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
+      for (const perception::TagDetection& d : ep.detector->detect(to_grey(obs.images[ep.scene]))) {
+        double size = 0;
+        for (const auto& o : truth.objects) size = same_tag(d, o.config.tag) ? o.config.tag.size : size;
+        for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
+        if (size <= 0) continue;
+        try {
+          const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);
+          const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * obs.w_M_c[ep.scene] * pose.c_M_t;
+          auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) {
+            return e.first.family == d.family && e.first.id == d.id;
+          });
+          if (it != ep.scene_tags.end()) it->second = b_M_t; else ep.scene_tags.emplace_back(d, b_M_t);
+        } catch (const std::exception&) {
+        }
+      }
+    }
+    if (ep.ticks == 0) ep.homing->set_home(arm->q());
+    ++ep.ticks;
+
+    // Phase (ground truth: held, dropped, placed) and the next object.
+    const bool held = ep.target >= 0 && truth.grasped == ep.target;
+    if (!ep.finished && ep.target >= 0 && ep.last) {
+      auto retry = [&](Phase from) {
+        if (++ep.attempts >= config_.max_attempts) {
+          ep.object_over = true;
+          spdlog::debug("expert: giving up {}", truth.objects[static_cast<std::size_t>(ep.target)].name);
+          return ep.phase;
+        }
+        ep.driver->restart_phase();
+        return from;
+      };
+      const control::SkillCommand& last = *ep.last;
+      if (last.status == SkillStatus::kFailed) {
+        spdlog::debug("expert: {} failed ({}), attempt {}", control::phase_name(ep.phase),
+                      control::failure_name(last.failure), ep.attempts + 1);
+        ep.phase = retry(held ? Phase::kLift : Phase::kApproach);
+      } else if (!held && (ep.phase == Phase::kLift || ep.phase == Phase::kTransport ||
+                           ep.phase == Phase::kPlace)) {
+        ep.phase = placed(static_cast<std::size_t>(ep.target)) ? Phase::kRetreat : retry(Phase::kApproach);
+      } else if (last.status == SkillStatus::kPhaseDone) {
+        if (ep.phase == Phase::kRetreat) {
+          ep.object_over = true;
+        } else {
+          ep.phase = *control::next_phase(ep.phase);
+        }
+      }
+    }
+    if (!ep.finished && (ep.target < 0 || ep.object_over)) {
+      if (ep.target >= 0) ep.handled[static_cast<std::size_t>(ep.target)] = true;
+      ep.object_over = false;
+      ep.target = -1;
+      for (std::size_t k = 0; k < ep.order.size() && ep.target < 0; ++k) {
+        const std::size_t i = ep.order[k];
+        if (!ep.handled[i] && !placed(i)) ep.target = static_cast<int>(i);
+      }
+      if (ep.target < 0) {
+        ep.finished = true;
+      } else {
+        const sim::ObjectConfig& o = truth.objects[static_cast<std::size_t>(ep.target)].config;
+        const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
+        ep.driver = std::make_unique<ServoDriver>(
+            config_.skill, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
+        ep.driver->start(o.tag, bin.tag,
+                         pick_place_task(o, bin, ep.k_M_slot[static_cast<std::size_t>(ep.target)]), period);
+        ep.phase = Phase::kApproach;
+        ep.attempts = 0;
+        ep.last.reset();
+        ep.homing->start(arm->qdot());
+      }
+    }
+    if (ep.finished) {
+      action.done = true;
+      action.phase = std::string(control::phase_name(Phase::kRetreat));
+      action.gripper = config_.skill.gripper_open;
+      flush_plot();
+      return action;
+    }
+
+    const auto t = static_cast<std::size_t>(ep.target);
+    if (ep.homing->active()) {
+      if (const auto qdot = ep.homing->tick(arm->q(), period)) {
+        action.qdot = *qdot;
+        action.gripper = config_.skill.gripper_open;
+        action.phase = std::string(control::phase_name(Phase::kApproach));
+        action.target_object = truth.objects[t].name;
+        ep.trace.push_back({obs.t, Phase::kApproach, false, 0, 0, 0});
+        return action;
+      }
+    }
+
+    // Perception on the wrist image.
+    const sim::ObjectConfig& o = truth.objects[t].config;
+    const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[t])].config;
+    std::vector<perception::TagDetection> tags;
+    const bool wrist_seen =
+        static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
+    if (wrist_seen) {
+      tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
+    }
+    auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
+      for (const auto& [d, b_M_t] : ep.scene_tags) {
+        if (same_tag(d, tag)) return b_M_t;
+      }
+      return std::nullopt;
+    };
+    const control::SkillCommand cmd =
+        ep.driver->tick(wrist_seen ? &tags : nullptr, *arm,
+                        held ? std::nullopt : scene_pose(o.tag), scene_pose(bin.tag), ep.phase);
+    ep.last = cmd;
+    action.qdot = cmd.qdot;
+    action.gripper = cmd.gripper;
+    action.phase = std::string(control::phase_name(cmd.phase));
+    action.target_object = truth.objects[t].name;
+    ep.trace.push_back({obs.t, cmd.phase, cmd.servoing, cmd.servo.feature_error,
+                        cmd.servo.position_error, cmd.servo.rotation_error});
+
+    // Grasp alignment (ground truth) when the grasp closes on the target.
+    const bool holding_target = truth.grasped == ep.target;
+    if (holding_target && !ep.was_holding) {
+      const vpHomogeneousMatrix w_M_tcp = truth.w_M_b * arm->b_M_e() * truth.e_M_tcp;
+      const vpHomogeneousMatrix& w_M_o = truth.objects[t].w_M_o;
+      GraspAlignment g;
+      g.seed = ep.seed;
+      g.object = truth.objects[t].name;
+      // from the intended grasp point: grasp_offset along the object's x (a pen's length)
+      const vpHomogeneousMatrix o_M_tcp = w_M_o.inverse() * w_M_tcp;
+      g.horizontal_m = std::hypot(std::fabs(o_M_tcp[0][3]) - grasp_offset(o), o_M_tcp[1][3]);
+      g.vertical_m = w_M_o[2][3] - w_M_tcp[2][3];
+      g.yaw_rad = std::fabs(wrap_half_turn(std::atan2(w_M_tcp[1][0], w_M_tcp[0][0]) -
+                                           std::atan2(w_M_o[1][0], w_M_o[0][0]) - sim::grasp_yaw(o)));
+      alignments_.push_back(g);
+    }
+    ep.was_holding = holding_target;
+  } catch (const std::exception& e) {
+    spdlog::warn("expert: tick failed, holding still: {}", e.what());
+    action.qdot = 0;
+  }
+  return action;
+}
+
+}  // namespace vbc::app

@@ -1,0 +1,420 @@
+#include "vbc/app/loop/learned_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <visp3/core/vpImage.h>
+#include <visp3/core/vpImageConvert.h>
+
+#include "vbc/app/io/class_bins.hpp"
+#include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/loop/servo_driver.hpp"
+#include "vbc/perception/tag_family.hpp"
+#include "vbc/perception/tag_pose.hpp"
+#include "vbc/policy/policy_model.hpp"
+
+namespace vbc::app {
+
+using control::Phase;
+
+namespace {
+
+// The object's pose from the tag on its top face (where sim mounts it: sim::object_M_tag).
+vpHomogeneousMatrix object_from_tag(const sim::ObjectConfig& o, const vpHomogeneousMatrix& w_M_t) {
+  return w_M_t * sim::object_M_tag(o).inverse();
+}
+
+bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_o) {
+  const vpHomogeneousMatrix k_M_o = b.w_M_k.inverse() * w_M_o;
+  return std::fabs(k_M_o[0][3]) < 0.5 * b.inner_size[0] && std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1];
+}
+
+}  // namespace
+
+void LearnedPolicyConfig::validate() const {
+  control::validate(skill);
+  detector.validate();
+  decider.validate();
+  auto fail = [](const char* field, double value, const char* rule) {
+    std::ostringstream msg;
+    msg << "LearnedPolicyConfig::" << field << " = " << value << ". Violated constraint: " << rule;
+    throw std::invalid_argument(msg.str());
+  };
+  if (scene_every < 1) fail("scene_every", scene_every, "scene_every >= 1");
+  if (class_frames < 1) fail("class_frames", class_frames, "class_frames >= 1");
+  if (!(give_up_s > 0)) fail("give_up_s", give_up_s, "give_up_s > 0");
+  home.validate();
+}
+
+struct LearnedPolicy::Model {
+  policy::PolicyModel net;
+};
+
+// An object known only by its tag, as the scene camera sees it.
+struct Track {
+  sim::TagConfig tag;
+  vpHomogeneousMatrix w_M_t;
+  long seen_tick = -1;
+  std::vector<double> votes;  // per model class
+  int class_frames = 0;
+  bool handled = false;
+  int cls() const {
+    return static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  }
+};
+
+struct LearnedPolicy::Episode {
+  const Scenario* scenario = nullptr;
+  int wrist = -1, scene = -1;
+  ClassBins classes;
+  std::vector<sim::TagConfig> known_tags;  // object tags listed in the scenario (family, id, size)
+  double default_tag_size = 0;             // the object tags' size when they all share one
+  std::unique_ptr<perception::TagDetector> detector;
+  std::unique_ptr<PhaseDecider> decider;
+  std::unique_ptr<ServoDriver> driver;
+  std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
+  std::vector<Track> tracks;
+  std::vector<std::optional<vpHomogeneousMatrix>> w_M_bin_tag;  // per bin, last seen
+  std::vector<int> started_in_bin;
+  int target = -1;
+  std::optional<control::SkillCommand> last;
+  std::optional<vpHomogeneousMatrix> tcp_M_o;  // the target relative to the TCP while held
+  bool was_holding = false;
+  bool finished = false;
+  std::string waiting_for;  // why no object was chosen, logged when it changes
+  long ticks = 0;
+  double last_object_seen_t = 0;
+};
+
+LearnedPolicy::LearnedPolicy(const std::filesystem::path& model_dir, LearnedPolicyConfig config)
+    : model_dir_(model_dir), config_(std::move(config)) {
+  config_.validate();
+  model_ = std::make_unique<Model>(Model{policy::PolicyModel::load(model_dir)});
+}
+
+LearnedPolicy::~LearnedPolicy() = default;
+
+std::string LearnedPolicy::name() const { return "learned:" + model_dir_.string(); }
+
+std::vector<std::string> LearnedPolicy::uses() const {
+  return {"scene camera: tags, CNN object class and action phase",
+          "wrist camera: tags (visual servo)",
+          "arm state, kinematics and gripper sensor",
+          "scenario: camera calibration, arm base pose, bins and the classes they accept, "
+          "object tag sizes, each class's shape"};
+}
+
+bool LearnedPolicy::wants_image(std::size_t camera, long tick) const {
+  if (!ep_) return true;
+  if (static_cast<int>(camera) == ep_->wrist) return true;
+  return static_cast<int>(camera) == ep_->scene && tick % config_.scene_every == 0;
+}
+
+void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
+  (void)seed;
+  auto ep = std::make_unique<Episode>();
+  ep->scenario = &scenario;
+  ep->wrist = first_camera(scenario, true);
+  ep->scene = first_camera(scenario, false);
+  if (ep->wrist < 0 || ep->scene < 0) {
+    throw std::invalid_argument("scenario '" + scenario.path +
+                                "': the learned policy needs a scene camera (mount: fixed) and a "
+                                "wrist camera (mount: wrist)");
+  }
+  ep->classes = match_classes(model_->net.info(), model_dir_.string(), scenario);
+  const sim::SimConfig& cell = scenario.sim;
+  perception::TagDetectorConfig d = config_.detector;
+  d.families = scenario_tag_families(cell);
+  for (const auto& o : cell.objects) {
+    ep->known_tags.push_back(o.tag);
+    if (ep->default_tag_size == 0) ep->default_tag_size = o.tag.size;
+    if (ep->default_tag_size != o.tag.size) ep->default_tag_size = -1;  // sizes differ: by id only
+  }
+  ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep->decider = std::make_unique<PhaseDecider>(config_.decider);
+  ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
+                                                      config_.skill.servo.max_joint_acceleration);
+  ep->w_M_bin_tag.assign(cell.bins.size(), std::nullopt);
+  ep->started_in_bin.assign(cell.bins.size(), 0);
+  if (ep_) {
+    cnn_ += ep_->decider->cnn_transitions();
+    fallback_ += ep_->decider->fallback_transitions();
+  }
+  ep_ = std::move(ep);
+}
+
+nlohmann::json LearnedPolicy::stats() const {
+  long cnn = cnn_, fallback = fallback_;
+  if (ep_) {
+    cnn += ep_->decider->cnn_transitions();
+    fallback += ep_->decider->fallback_transitions();
+  }
+  return {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}}},
+          {"scene_frames", scene_frames_},
+          {"crops", crops_},
+          {"objects_given_up", given_up_},
+          {"scene_every_ticks", config_.scene_every}};
+}
+
+// The scene camera: tag poses, object tracks, the CNN on their crops.
+void LearnedPolicy::look(const Observation& obs) {
+  Episode& ep = *ep_;
+  const sim::SimConfig& cell = ep.scenario->sim;
+  const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
+  const cv::Mat& frame = obs.images[static_cast<std::size_t>(ep.scene)];
+  const vpHomogeneousMatrix& w_M_s = obs.w_M_c[static_cast<std::size_t>(ep.scene)];
+  ++scene_frames_;
+  std::vector<std::size_t> seen;
+  for (const perception::TagDetection& d : ep.detector->detect(to_grey(frame))) {
+    std::optional<std::size_t> bin;
+    for (std::size_t b = 0; b < cell.bins.size(); ++b) {
+      if (same_tag(d, cell.bins[b].tag)) bin = b;
+    }
+    if (same_tag(d, cell.table.reference_tag)) continue;
+    sim::TagConfig tag;
+    if (bin) {
+      tag = cell.bins[*bin].tag;
+    } else {
+      tag.family = std::string(perception::family_name(d.family));
+      tag.id = d.id;
+      tag.size = ep.default_tag_size;
+      for (const sim::TagConfig& k : ep.known_tags) {
+        if (same_tag(d, k)) tag.size = k.size;
+      }
+      if (tag.size <= 0) continue;  // an unlisted tag, and no common object tag size
+    }
+    try {
+      const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, tag.size);
+      const vpHomogeneousMatrix w_M_t = w_M_s * pose.c_M_t;
+      if (bin) {
+        ep.w_M_bin_tag[*bin] = w_M_t;
+        continue;
+      }
+      auto it = std::find_if(ep.tracks.begin(), ep.tracks.end(),
+                             [&](const Track& t) { return same_tag(d, t.tag); });
+      if (it == ep.tracks.end()) {
+        Track t;
+        t.tag = tag;
+        t.votes.assign(ep.classes.classes.size(), 0.0);
+        ep.tracks.push_back(t);
+        it = ep.tracks.end() - 1;
+      }
+      it->w_M_t = w_M_t;
+      it->seen_tick = ep.ticks;
+      seen.push_back(static_cast<std::size_t>(it - ep.tracks.begin()));
+      ep.last_object_seen_t = obs.t;
+    } catch (const std::exception&) {
+    }
+  }
+
+  // Crops: every unsettled object seen now once per class shape, and the target.
+  struct Crop {
+    std::size_t track;
+    int cls;  // the class whose shape framed it; -1: the target's action crop
+  };
+  std::vector<Crop> which;
+  std::vector<cv::Mat> crops;
+  const cv::Size size(frame.cols, frame.rows);
+  auto roi_of = [&](const sim::ObjectConfig& shape, const vpHomogeneousMatrix& w_M_o) {
+    return project_object_box(shape, w_M_s.inverse() * w_M_o, cam.view.cam, size);
+  };
+  for (std::size_t k : seen) {
+    Track& t = ep.tracks[k];
+    if (t.class_frames >= config_.class_frames || static_cast<int>(k) == ep.target) continue;
+    for (std::size_t c = 0; c < ep.classes.classes.size(); ++c) {
+      const sim::ObjectConfig& shape = ep.classes.geometry[c];
+      const cv::Rect roi = roi_of(shape, object_from_tag(shape, t.w_M_t));
+      if (roi.area() <= 0) continue;
+      which.push_back({k, static_cast<int>(c)});
+      crops.push_back(model_->net.crop(frame, roi));
+    }
+    ++t.class_frames;
+  }
+  if (ep.target >= 0) {
+    const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+    const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(t.cls())];
+    std::optional<vpHomogeneousMatrix> w_M_o;
+    if (t.seen_tick == ep.ticks) {
+      w_M_o = object_from_tag(shape, t.w_M_t);
+    } else if (ep.tcp_M_o && obs.arm != nullptr && obs.arm->holding()) {
+      w_M_o = ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_o;
+    } else {
+      w_M_o = object_from_tag(shape, t.w_M_t);  // where it was last seen
+    }
+    const cv::Rect roi = roi_of(shape, *w_M_o);
+    if (roi.area() > 0) {
+      which.push_back({static_cast<std::size_t>(ep.target), -1});
+      crops.push_back(model_->net.crop(frame, roi));
+    }
+  }
+  if (crops.empty()) return;
+  crops_ += static_cast<long>(crops.size());
+  const std::vector<cv::Mat> out = model_->net.predict(crops);
+  const cv::Mat& objects = out[static_cast<std::size_t>(ep.classes.object_head)];
+  const cv::Mat& actions = out[static_cast<std::size_t>(ep.classes.action_head)];
+  for (std::size_t i = 0; i < which.size(); ++i) {
+    const int row = static_cast<int>(i);
+    if (which[i].cls >= 0) {
+      // The class that recognises itself in the crop framed by its own shape gets the vote.
+      ep.tracks[which[i].track].votes[static_cast<std::size_t>(which[i].cls)] +=
+          objects.at<float>(row, which[i].cls);
+    } else {
+      std::vector<float> p(static_cast<std::size_t>(actions.cols));
+      for (int j = 0; j < actions.cols; ++j) p[static_cast<std::size_t>(j)] = actions.at<float>(row, j);
+      ep.decider->observe(p);
+    }
+  }
+}
+
+// The next object: settled class, not handled, not already in a bin; nearest the base first.
+bool LearnedPolicy::choose_target(const Observation& obs) {
+  Episode& ep = *ep_;
+  const sim::SimConfig& cell = ep.scenario->sim;
+  const vpHomogeneousMatrix& w_M_b = cell.arm.w_M_b;
+  int best = -1;
+  double best_d = 1e9;
+  auto wait = [&](const std::string& why) {
+    if (why != ep.waiting_for) spdlog::debug("learned: t {:.2f} s, no object chosen: {}", obs.t, why);
+    ep.waiting_for = why;
+    return false;
+  };
+  for (std::size_t k = 0; k < ep.tracks.size(); ++k) {
+    const Track& t = ep.tracks[k];
+    if (t.handled) continue;
+    if (t.class_frames < config_.class_frames) {  // wait until every class is settled
+      return wait("tag " + std::to_string(t.tag.id) + " classified in " + std::to_string(t.class_frames) +
+                  " of " + std::to_string(config_.class_frames) + " frames");
+    }
+    const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[static_cast<std::size_t>(t.cls())], t.w_M_t);
+    if (std::any_of(cell.bins.begin(), cell.bins.end(), [&](const sim::BinConfig& b) { return inside_bin(b, w_M_o); })) {
+      continue;
+    }
+    const double d = std::hypot(w_M_o[0][3] - w_M_b[0][3], w_M_o[1][3] - w_M_b[1][3]);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(k);
+    }
+  }
+  if (best < 0) return wait(std::to_string(ep.tracks.size()) + " object(s) seen, each handled or in a bin");
+  ep.waiting_for.clear();
+  const Track& t = ep.tracks[static_cast<std::size_t>(best)];
+  const auto c = static_cast<std::size_t>(t.cls());
+  const auto b = static_cast<std::size_t>(ep.classes.bin[c]);
+  // Slots: as many as objects of this bin's classes are in view; the next free one.
+  std::size_t for_bin = 0;
+  for (const Track& o : ep.tracks) for_bin += ep.classes.bin[static_cast<std::size_t>(o.cls())] == static_cast<int>(b);
+  const std::vector<vpHomogeneousMatrix> slots = bin_slots(cell.bins[b], std::max<std::size_t>(for_bin, 1));
+  const vpHomogeneousMatrix& k_M_slot =
+      slots[std::min<std::size_t>(static_cast<std::size_t>(ep.started_in_bin[b]), slots.size() - 1)];
+  ++ep.started_in_bin[b];
+  if (!ep.driver) {
+    const ScenarioCamera& wrist = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
+    ep.driver = std::make_unique<ServoDriver>(config_.skill, wrist.view.cam, obs.arm->e_M_c(), obs.e_M_tcp);
+  }
+  ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
+                   1.0 / ep.scenario->control_rate);
+  ep.decider->start_object();
+  ep.homing->start(obs.arm->qdot());  // at once home for the first object
+  ep.target = best;
+  ep.last.reset();
+  ep.tcp_M_o.reset();
+  spdlog::debug("learned: target tag {} as '{}' (votes {:.2f}) into '{}'", t.tag.id, ep.classes.classes[c],
+                t.votes[c], cell.bins[b].name);
+  return true;
+}
+
+Action LearnedPolicy::act(const Observation& obs) {
+  Action action;
+  const sim::ArmInterface* arm = obs.arm;
+  if (arm != nullptr) action.qdot = vpColVector(static_cast<unsigned int>(arm->dof()), 0.0);
+  action.gripper = config_.skill.gripper_open;
+  if (!ep_ || arm == nullptr || obs.cameras == nullptr) return action;
+  Episode& ep = *ep_;
+  try {
+    const auto scene = static_cast<std::size_t>(ep.scene);
+    if (ep.ticks % config_.scene_every == 0 && scene < obs.images.size() && !obs.images[scene].empty()) {
+      look(obs);
+    }
+    if (ep.ticks == 0) ep.homing->set_home(arm->q());
+    ++ep.ticks;
+
+    if (!ep.finished && ep.target >= 0) {
+      const PhaseDecision d = ep.decider->update(ep.last ? &*ep.last : nullptr, arm->holding(), obs.t);
+      if (d.change != PhaseChange::kNone) {
+        static constexpr const char* kWhy[] = {"", "cnn", "fallback", "retry", "release"};
+        spdlog::debug("learned: t {:.2f} s, tag {}: {} ({}), cnn at {}", obs.t,
+                      ep.tracks[static_cast<std::size_t>(ep.target)].tag.id,
+                      d.object_done ? "done" : d.object_failed ? "given up" : control::phase_name(d.phase),
+                      kWhy[static_cast<int>(d.change)], control::phase_name(ep.decider->cnn_phase()));
+      }
+      if (d.restart_skill) ep.driver->restart_phase();
+      if (d.object_done || d.object_failed) {
+        ep.tracks[static_cast<std::size_t>(ep.target)].handled = true;
+        given_up_ += d.object_failed ? 1 : 0;
+        ep.target = -1;
+      }
+    }
+    if (!ep.finished && ep.target < 0 && !choose_target(obs)) {
+      const bool settling = std::any_of(ep.tracks.begin(), ep.tracks.end(), [&](const Track& t) {
+        return !t.handled && t.class_frames < config_.class_frames;
+      });
+      if (!settling && (!ep.tracks.empty() || obs.t - ep.last_object_seen_t > config_.give_up_s)) {
+        ep.finished = true;
+      }
+    }
+    if (ep.finished) {
+      action.done = true;
+      action.phase = std::string(control::phase_name(Phase::kRetreat));
+      return action;
+    }
+    if (ep.target < 0) return action;  // still classifying what the scene camera shows
+    if (ep.homing->active()) {
+      if (const auto qdot = ep.homing->tick(arm->q(), 1.0 / ep.scenario->control_rate)) {
+        action.qdot = *qdot;  // the skill waits: no command of it yet, so the phase stays
+        action.phase = std::string(control::phase_name(Phase::kApproach));
+        return action;
+      }
+    }
+
+    const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+    const vpHomogeneousMatrix b_M_w = ep.scenario->sim.arm.w_M_b.inverse();
+    std::optional<vpHomogeneousMatrix> b_M_target, b_M_bin;
+    if (!arm->holding()) b_M_target = b_M_w * t.w_M_t;
+    const auto b = static_cast<std::size_t>(ep.classes.bin[static_cast<std::size_t>(t.cls())]);
+    const sim::BinConfig& bin = ep.scenario->sim.bins[b];
+    // The bin tag as last seen by the scene camera, else where the scenario puts it.
+    b_M_bin = b_M_w * (ep.w_M_bin_tag[b] ? *ep.w_M_bin_tag[b] : bin.w_M_k * sim::bin_M_tag(bin));
+
+    const auto wrist = static_cast<std::size_t>(ep.wrist);
+    std::vector<perception::TagDetection> tags;
+    const bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
+    if (wrist_seen) tags = ep.detector->detect(to_grey(obs.images[wrist]));
+    const control::SkillCommand cmd =
+        ep.driver->tick(wrist_seen ? &tags : nullptr, *arm, b_M_target, b_M_bin, ep.decider->phase());
+    ep.last = cmd;
+    action.qdot = cmd.qdot;
+    action.gripper = cmd.gripper;
+    action.phase = std::string(control::phase_name(cmd.phase));
+
+    // Where the object sits in the gripper, for its crop while the gripper hides its tag.
+    const bool holding = arm->holding();
+    if (holding && !ep.was_holding) {
+      const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(t.cls())];
+      const vpHomogeneousMatrix w_M_tcp = ep.scenario->sim.arm.w_M_b * arm->b_M_e() * obs.e_M_tcp;
+      ep.tcp_M_o = w_M_tcp.inverse() * object_from_tag(shape, t.w_M_t);
+    }
+    ep.was_holding = holding;
+  } catch (const std::exception& e) {
+    spdlog::warn("learned: tick failed, holding still: {}", e.what());
+    action.qdot = 0;
+  }
+  return action;
+}
+
+}  // namespace vbc::app

@@ -1,0 +1,109 @@
+#include "vbc/app/loop/phase_decider.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace vbc::app {
+
+using control::Phase;
+using control::SkillStatus;
+
+namespace {
+
+std::size_t index(Phase p) { return static_cast<std::size_t>(p); }
+
+}  // namespace
+
+void PhaseDeciderConfig::validate() const {
+  filter.validate();
+  auto fail = [](const char* field, double value, const char* rule) {
+    std::ostringstream msg;
+    msg << "PhaseDeciderConfig::" << field << " = " << value << ". Violated constraint: " << rule;
+    throw std::invalid_argument(msg.str());
+  };
+  if (!(patience_s >= 0 && std::isfinite(patience_s))) fail("patience_s", patience_s, "patience_s >= 0");
+  if (max_attempts < 1) fail("max_attempts", max_attempts, "max_attempts >= 1");
+}
+
+PhaseDecider::PhaseDecider(PhaseDeciderConfig config)
+    : config_((config.validate(), config)), filter_(control::kPhaseCount, config_.filter) {}
+
+void PhaseDecider::start_object() {
+  phase_ = Phase::kApproach;
+  reached_ = false;
+  attempts_ = 1;
+  filter_.reset(index(Phase::kApproach));
+}
+
+void PhaseDecider::observe(const std::vector<float>& action_probabilities) {
+  filter_.update(action_probabilities);
+}
+
+Phase PhaseDecider::cnn_phase() const { return static_cast<Phase>(filter_.phase()); }
+
+bool PhaseDecider::cnn_past(Phase phase) const {
+  const std::size_t f = filter_.phase(), i = index(phase);
+  if (i + 1 == control::kPhaseCount) return f == 0;  // after retreat the vote wraps to approach
+  return f > i;
+}
+
+PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holding, double t) {
+  PhaseDecision d;
+  d.phase = phase_;
+  if (last == nullptr || last->phase != phase_) return d;  // the skill has not run this phase yet
+  if (!holding && (phase_ == Phase::kLift || phase_ == Phase::kTransport)) return retry(false);
+  if (!holding && phase_ == Phase::kPlace) {
+    phase_ = Phase::kRelease;  // slipped out over the bin: open, then retreat
+    reached_ = false;
+    filter_.reset(index(phase_));
+    d.phase = phase_;
+    d.change = PhaseChange::kRelease;
+    return d;
+  }
+  if (last->status == SkillStatus::kPhaseDone && !reached_) {
+    reached_ = true;
+    reached_at_ = t;
+  }
+  if (last->status == SkillStatus::kFailed && !reached_) return retry(holding);
+  if (reached_) {
+    if (cnn_past(phase_)) return advance(PhaseChange::kCnn);
+    if (t - reached_at_ >= config_.patience_s - 1e-9) return advance(PhaseChange::kFallback);
+  }
+  return d;
+}
+
+PhaseDecision PhaseDecider::advance(PhaseChange why) {
+  (why == PhaseChange::kCnn ? cnn_ : fallback_) += 1;
+  PhaseDecision d;
+  d.change = why;
+  if (phase_ == Phase::kRetreat) {
+    d.phase = phase_;
+    d.object_done = true;
+    return d;
+  }
+  phase_ = *control::next_phase(phase_);
+  reached_ = false;
+  // A filter left behind (the fallback moved on without it) restarts where the skill is.
+  if (!cnn_past(phase_) && filter_.phase() != index(phase_)) filter_.reset(index(phase_));
+  d.phase = phase_;
+  return d;
+}
+
+PhaseDecision PhaseDecider::retry(bool holding) {
+  PhaseDecision d;
+  d.change = PhaseChange::kRetry;
+  if (++attempts_ > config_.max_attempts) {
+    d.phase = phase_;
+    d.object_failed = true;
+    return d;
+  }
+  phase_ = holding ? Phase::kLift : Phase::kApproach;
+  reached_ = false;
+  filter_.reset(index(phase_));
+  d.phase = phase_;
+  d.restart_skill = true;
+  return d;
+}
+
+}  // namespace vbc::app

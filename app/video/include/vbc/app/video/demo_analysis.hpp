@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Perception and classification over a recorded demonstration video (`vbc run`): each frame,
+/// AprilTags of the registry's families are detected and posed, fused into object and bin
+/// poses (SceneEstimator) and put in the world frame by the reference tag (the camera is taken
+/// as fixed: the last sighting of the world tag holds while it is hidden); with a model, the
+/// crop around each seen object (its projected bounding box, the ROI the recorder labels) is
+/// classified (object class and action phase, phases filtered per object by PhaseFilter).
+/// Output: every object's world track (for extract_task), the start poses of objects (resting
+/// upright: the ray through the tag's centre meets the plane of the tag's resting height, as a
+/// small tag's distance is its least accurate part) and bins, class votes and the first time each filtered phase was seen; optionally an annotated
+/// copy of the video.
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vbc/app/io/camera_file.hpp"
+#include "vbc/app/loop/progress.hpp"
+#include "vbc/app/video/demo_scene.hpp"
+#include "vbc/app/video/task_extraction.hpp"
+#include "vbc/perception/scene_registry.hpp"
+#include "vbc/policy/policy_model.hpp"
+
+namespace vbc::app {
+
+/// Settings of the analysis.
+struct DemoAnalysisConfig {
+  /// Start poses: the median over this many first frames in which an item is seen with the
+  /// world tag known (>= 1).
+  int start_frames = 10;
+  double quad_decimate = 1.0;  ///< tag detector quad decimation (>= 1)
+  int threads = 1;             ///< tag detector threads
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// What the video shows of one matched object.
+struct DemoObject {
+  std::string name;            ///< the scenario's name
+  std::string registry_name;   ///< the scene file's name
+  std::string registry_class;  ///< the class the scene file (else the scenario) gives it
+  ObjectTrack track;           ///< world positions over the frames
+  std::size_t frames_seen = 0;
+  /// Model votes: frames in which each object class (model order) had the highest score.
+  std::vector<int> class_votes;
+  /// Mean score of each class over the classified frames.
+  std::vector<double> class_score;
+  /// First time [s] the object's filtered phase was each phase (kPhaseNames order), -1 never.
+  std::vector<double> phase_first_s;
+};
+
+struct DemoAnalysis {
+  std::size_t frames = 0;
+  double fps = 0;
+  double duration_s = 0;
+  std::size_t frames_with_tags = 0;   ///< frames with at least one tag of a registry family
+  std::size_t frames_with_world = 0;  ///< frames with the world tag detected
+  std::vector<std::string> unknown_tags;  ///< "36h11:7": seen, but not in the scene file
+  std::vector<DemoObject> objects;        ///< SceneMatch::objects order
+  ObservedScene start;                    ///< start poses (SceneMatch order)
+  std::vector<BinRegion> bins;            ///< footprints at the observed (else scenario) pose
+  std::vector<std::string> model_object_classes;  ///< the model's, empty without a model
+  double wall_time_s = 0;
+};
+
+/// Runs the analysis.
+/// @param[in] model      optional; its heads must be "object" and "action" (checked by the caller)
+/// @param[in] annotated  if not empty: the annotated video (.mp4) written there
+/// @param[in] progress   reports the frames perceived ("perceive")
+/// @throws std::invalid_argument for an unreadable video, frames of another size than the
+/// camera file's; std::runtime_error for an output that cannot be written.
+DemoAnalysis analyse_demo(const std::filesystem::path& video, const CameraFile& camera,
+                          const perception::SceneRegistry& registry, const Scenario& scenario,
+                          const SceneMatch& match, policy::PolicyModel* model,
+                          const std::filesystem::path& annotated,
+                          const DemoAnalysisConfig& config = {},
+                          const ProgressFactory& progress = {});
+
+}  // namespace vbc::app

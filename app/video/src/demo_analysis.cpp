@@ -1,0 +1,302 @@
+#include "vbc/app/video/demo_analysis.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+
+#include "vbc/app/io/annotate.hpp"
+#include "vbc/app/io/annotation_writer.hpp"
+#include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/io/scenario_registry.hpp"
+#include "vbc/app/loop/object_roi.hpp"
+#include "vbc/control/phase.hpp"
+#include "vbc/perception/scene_estimator.hpp"
+#include "vbc/perception/tag_detector.hpp"
+#include "vbc/perception/tag_tracker.hpp"
+#include "vbc/policy/phase_filter.hpp"
+
+namespace vbc::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace vp = vbc::perception;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The start pose from the first sightings: median position, the yaw of the sighting nearest it.
+vpHomogeneousMatrix start_pose(const std::vector<vpHomogeneousMatrix>& seen) {
+  std::vector<double> x, y, z;
+  for (const auto& M : seen) {
+    x.push_back(M[0][3]);
+    y.push_back(M[1][3]);
+    z.push_back(M[2][3]);
+  }
+  const double mx = median(x), my = median(y), mz = median(z);
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    if (std::hypot(x[i] - mx, y[i] - my) < std::hypot(x[best] - mx, y[best] - my)) best = i;
+  }
+  const double yaw = std::atan2(seen[best][1][0], seen[best][0][0]);
+  return vpHomogeneousMatrix(mx, my, mz, 0, 0, yaw);
+}
+
+// The pose of an object resting upright on the table, from its tag seen in a fixed camera: the
+// ray through the tag's centre (whose direction a small tag's pose gives far better than its
+// depth) meets the plane of the tag's height when resting; yaw from the pose.
+vpHomogeneousMatrix on_table(const vpHomogeneousMatrix& c_M_w, const vpHomogeneousMatrix& c_M_o,
+                             const vpHomogeneousMatrix& o_M_t, double rest_z) {
+  const vpHomogeneousMatrix w_M_c = c_M_w.inverse();
+  const vpHomogeneousMatrix w_M_o = w_M_c * c_M_o;
+  const vpHomogeneousMatrix c_M_t = c_M_o * o_M_t;
+  const double tag_z = rest_z + o_M_t[2][3];
+  double d[3];
+  for (int i = 0; i < 3; ++i) d[i] = w_M_c[i][0] * c_M_t[0][3] + w_M_c[i][1] * c_M_t[1][3] + w_M_c[i][2] * c_M_t[2][3];
+  if (std::fabs(d[2]) < 1e-9) return w_M_o;  // ray parallel to the table: keep the pose
+  const double s = (tag_z - w_M_c[2][3]) / d[2];
+  if (!(s > 0)) return w_M_o;
+  const double x = w_M_c[0][3] + s * d[0] - (w_M_o[0][2] * o_M_t[2][3]);
+  const double y = w_M_c[1][3] + s * d[1] - (w_M_o[1][2] * o_M_t[2][3]);
+  return vpHomogeneousMatrix(x, y, rest_z, 0, 0, std::atan2(w_M_o[1][0], w_M_o[0][0]));
+}
+
+int head_index(const policy::ModelInfo& info, const std::string& name) {
+  for (std::size_t h = 0; h < info.heads.size(); ++h) {
+    if (info.heads[h].name == name) return static_cast<int>(h);
+  }
+  return -1;
+}
+
+}  // namespace
+
+void DemoAnalysisConfig::validate() const {
+  if (start_frames < 1) {
+    throw std::invalid_argument("DemoAnalysisConfig::start_frames = " + std::to_string(start_frames) +
+                                ". Violated constraint: start_frames >= 1");
+  }
+  if (!(quad_decimate >= 1)) {
+    throw std::invalid_argument("DemoAnalysisConfig::quad_decimate = " + std::to_string(quad_decimate) +
+                                ". Violated constraint: quad_decimate >= 1");
+  }
+  if (threads < 1) {
+    throw std::invalid_argument("DemoAnalysisConfig::threads = " + std::to_string(threads) +
+                                ". Violated constraint: threads >= 1");
+  }
+}
+
+DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
+                          const vp::SceneRegistry& registry, const Scenario& scenario,
+                          const SceneMatch& match, policy::PolicyModel* model,
+                          const fs::path& annotated, const DemoAnalysisConfig& config) {
+  config.validate();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const sim::SimConfig& cell = scenario.sim;
+
+  vp::TagDetectorConfig dc;
+  dc.families.clear();
+  auto add_family = [&](vp::TagFamily f) {
+    if (std::find(dc.families.begin(), dc.families.end(), f) == dc.families.end()) dc.families.push_back(f);
+  };
+  if (registry.world_tag) add_family(registry.world_tag->family);
+  for (const auto& item : registry.items) {
+    for (const auto& t : item.tags) add_family(t.family);
+  }
+  dc.quad_decimate = config.quad_decimate;
+  dc.threads = config.threads;
+  vp::TagDetector detector(dc);
+  const auto tag_size = [&](vp::TagFamily f, int id) -> std::optional<double> {
+    if (const auto* m = registry.find_tag(f, id)) return m->size_m;
+    return std::nullopt;
+  };
+  vp::TagTrackerConfig tc;
+  tc.max_lost_frames = 0;  // detections only: poses of tracked tags do not follow depth
+  vp::TagTracker tracker(tc, camera.cam, tag_size);
+  vp::SceneEstimator estimator(registry, camera.cam);
+
+  // registry item name -> (is bin, index into match)
+  std::map<std::string, std::pair<bool, std::size_t>> slot;
+  for (std::size_t k = 0; k < match.objects.size(); ++k) slot[registry.items[match.objects[k].registry].name] = {false, k};
+  for (std::size_t k = 0; k < match.bins.size(); ++k) slot[registry.items[match.bins[k].registry].name] = {true, k};
+
+  DemoAnalysis out;
+  int object_head = -1, action_head = -1;
+  std::vector<policy::PhaseFilter> filters;
+  if (model) {
+    object_head = head_index(model->info(), "object");
+    action_head = head_index(model->info(), "action");
+    out.model_object_classes = model->info().heads.at(static_cast<std::size_t>(object_head)).classes;
+  }
+  for (const auto& m : match.objects) {
+    DemoObject o;
+    const sim::ObjectConfig& oc = cell.objects[m.scenario];
+    o.name = oc.name;
+    o.registry_name = registry.items[m.registry].name;
+    o.registry_class = registry.items[m.registry].class_name.empty() ? oc.class_name
+                                                                     : registry.items[m.registry].class_name;
+    o.track.object = oc.name;
+    o.track.rest_z = sim::half_height(oc);
+    o.class_votes.assign(out.model_object_classes.size(), 0);
+    o.class_score.assign(out.model_object_classes.size(), 0.0);
+    o.phase_first_s.assign(control::kPhaseCount, -1.0);
+    out.objects.push_back(o);
+    if (model) filters.emplace_back(model->info().heads.at(static_cast<std::size_t>(action_head)).classes.size());
+  }
+  std::vector<std::vector<vpHomogeneousMatrix>> first_objects(match.objects.size()), first_bins(match.bins.size());
+  std::vector<std::size_t> classified(match.objects.size(), 0);
+  std::vector<vpHomogeneousMatrix> tag_in_object;  // o_M_t of each object's first tag
+  for (const auto& m : match.objects) tag_in_object.push_back(registry.items[m.registry].tags.front().t_M_o.inverse());
+
+  FrameSource frames(video);
+  if (!frames.is_video()) {
+    throw std::invalid_argument("--video '" + video.string() + "': not a video file (.mp4, .avi, ...)");
+  }
+  out.fps = frames.fps();
+  std::unique_ptr<AnnotationWriter> writer;
+  if (!annotated.empty()) writer = std::make_unique<AnnotationWriter>(annotated, false, out.fps);
+  std::set<std::string> unknown;
+  std::optional<vpHomogeneousMatrix> c_M_w;
+  const auto bar = start_progress(progress, "perceive", frames.total());
+  cv::Mat bgr;
+  std::string source;
+  while (frames.next(&bgr, &source)) {
+    const int frame = static_cast<int>(out.frames);
+    const double t = frame / out.fps;
+    check_frame_size(bgr, camera.width, camera.height, static_cast<std::size_t>(frame), video.string());
+    const vpImage<unsigned char> image = to_grey(bgr);
+    const vp::TrackerFrame tracked = tracker.update(image, detector.detect(image));
+    std::vector<vp::TagObservation> observations;
+    for (const vp::TrackedTag& tag : tracked.tags) {
+      const bool world = registry.world_tag && registry.world_tag->family == tag.family &&
+                         registry.world_tag->id == tag.id;
+      if (!world && !registry.find_tag(tag.family, tag.id)) {
+        unknown.insert(std::string(vp::family_name(tag.family)) + ":" + std::to_string(tag.id));
+      }
+      if (!tag.pose) continue;
+      observations.push_back({tag.family, tag.id, tag.corners, tag.pose->c_M_t, tag.pose->reprojection_rms_px, false});
+    }
+    if (!tracked.tags.empty()) ++out.frames_with_tags;
+    const vp::SceneEstimate estimate = estimator.estimate(observations);
+    if (estimate.world_tag_seen && estimate.c_M_w) {
+      c_M_w = estimate.c_M_w;
+      ++out.frames_with_world;
+    }
+
+    // Objects and bins in the world; crops for the model.
+    std::vector<cv::Mat> crops;
+    std::vector<std::size_t> crop_of;
+    std::vector<std::pair<std::size_t, vpHomogeneousMatrix>> seen_objects;  // (k, c_M_o)
+    for (const vp::ItemEstimate& item : estimate.items) {
+      const auto it = slot.find(item.name);
+      if (it == slot.end()) continue;
+      const auto [is_bin, k] = it->second;
+      if (!is_bin) seen_objects.emplace_back(k, item.c_M_o);
+      if (!c_M_w) continue;
+      const vpHomogeneousMatrix w_M_o = c_M_w->inverse() * item.c_M_o;
+      if (is_bin) {
+        if (first_bins[k].size() < std::size_t(config.start_frames)) first_bins[k].push_back(w_M_o);
+        continue;
+      }
+      DemoObject& o = out.objects[k];
+      o.track.points.push_back({frame, t, w_M_o[0][3], w_M_o[1][3], w_M_o[2][3]});
+      if (first_objects[k].size() < std::size_t(config.start_frames)) {
+        first_objects[k].push_back(on_table(*c_M_w, item.c_M_o, tag_in_object[k], o.track.rest_z));
+      }
+    }
+    for (const auto& [k, c_M_o] : seen_objects) {
+      ++out.objects[k].frames_seen;
+      if (!model) continue;
+      const cv::Rect roi = project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
+      if (roi.area() <= 0) continue;
+      crops.push_back(model->crop(bgr, roi));
+      crop_of.push_back(k);
+    }
+    std::vector<std::string> labels(match.objects.size());
+    if (!crops.empty()) {
+      const std::vector<cv::Mat> heads = model->predict(crops);
+      const cv::Mat& obj = heads[static_cast<std::size_t>(object_head)];
+      const cv::Mat& act = heads[static_cast<std::size_t>(action_head)];
+      for (std::size_t n = 0; n < crop_of.size(); ++n) {
+        DemoObject& o = out.objects[crop_of[n]];
+        int best = 0;
+        for (int c = 0; c < obj.cols; ++c) {
+          o.class_score[std::size_t(c)] += obj.at<float>(int(n), c);
+          if (obj.at<float>(int(n), c) > obj.at<float>(int(n), best)) best = c;
+        }
+        ++o.class_votes[std::size_t(best)];
+        ++classified[crop_of[n]];
+        std::vector<float> p(act.ptr<float>(int(n)), act.ptr<float>(int(n)) + act.cols);
+        const std::size_t phase = filters[crop_of[n]].update(p);
+        if (phase < o.phase_first_s.size() && o.phase_first_s[phase] < 0) o.phase_first_s[phase] = t;
+        labels[crop_of[n]] = out.model_object_classes[std::size_t(best)] + " / " +
+                             std::string(control::kPhaseNames[std::min(phase, control::kPhaseCount - 1)]);
+      }
+    }
+
+    if (writer) {
+      cv::Mat img = bgr.clone();
+      const int thick = line_thickness(img);
+      for (const vp::TrackedTag& tag : tracked.tags) {
+        const auto size = tag_size(tag.family, tag.id);
+        const bool world = registry.world_tag && registry.world_tag->id == tag.id &&
+                           registry.world_tag->family == tag.family;
+        draw_tag(img, tag, &camera.cam, world ? registry.world_tag->size_m : size.value_or(0.0), thick);
+      }
+      if (c_M_w) draw_axes(img, camera.cam, *c_M_w, 0.1, thick);
+      for (const vp::ItemEstimate& item : estimate.items) {
+        const auto it = slot.find(item.name);
+        if (it == slot.end() || item.c_M_o[2][3] <= 0) continue;
+        const auto p = project_point(camera.cam, item.c_M_o, 0, 0, 0);
+        std::string text = item.name;
+        if (!it->second.first) {
+          const std::string& l = labels[it->second.second];
+          text += ": " + (l.empty() ? out.objects[it->second.second].registry_class : l);
+        }
+        draw_label(img, text, cv::Point(int(p.x) + 8, int(p.y) + 8),
+                   it->second.first ? cv::Scalar(255, 255, 0) : cv::Scalar(255, 255, 255), thick);
+      }
+      char banner[96];
+      std::snprintf(banner, sizeof banner, "frame %d  t %.2f s  %s", frame, t,
+                    model ? "classes/actions: model" : "classes: scene file (no model)");
+      draw_label(img, banner, cv::Point(4, 4), cv::Scalar(255, 255, 255), thick);
+      writer->write(img);
+    }
+    ++out.frames;
+    bar->advance(1);
+  }
+  bar->finish();
+  out.duration_s = out.frames / out.fps;
+  out.unknown_tags.assign(unknown.begin(), unknown.end());
+  for (std::size_t k = 0; k < out.objects.size(); ++k) {
+    if (classified[k] > 0) {
+      for (double& s : out.objects[k].class_score) s /= double(classified[k]);
+    }
+    out.start.objects.push_back(first_objects[k].empty() ? std::nullopt
+                                                         : std::optional(start_pose(first_objects[k])));
+  }
+  for (std::size_t k = 0; k < match.bins.size(); ++k) {
+    out.start.bins.push_back(first_bins[k].empty() ? std::nullopt : std::optional(start_pose(first_bins[k])));
+    const sim::BinConfig& b = cell.bins[match.bins[k].scenario];
+    BinRegion region;
+    region.bin = b.name;
+    region.w_M_k = out.start.bins.back() ? *out.start.bins.back() : b.w_M_k;
+    region.size_x = b.inner_size[0];
+    region.size_y = b.inner_size[1];
+    out.bins.push_back(region);
+  }
+  if (writer) writer->commit();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return out;
+}
+
+}  // namespace vbc::app

@@ -1,0 +1,7 @@
+# vbc_common: the few helpers every component and app layer shares (whole-or-nothing output
+# files, silencing libraries that print to stdout). Standard library and POSIX only; it may
+# use nothing of vbc.
+vbc_add_component(common
+  SOURCES
+    src/atomic_file.cpp
+    src/silence_stdout.cpp)
