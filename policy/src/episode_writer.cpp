@@ -30,6 +30,7 @@ struct EpisodeWriter::Impl {
   std::string csv;
   std::size_t frames = 0;
   bool finished = false;
+  std::optional<int> index;  // episodes/<index>, or the next free one
 
   cv::VideoWriter open(const std::string& name, cv::Size size) {
     cv::VideoWriter w;
@@ -61,8 +62,14 @@ void check_image(const cv::Mat& img, const char* what) {
 
 }  // namespace
 
-EpisodeWriter::EpisodeWriter(const fs::path& root, const DatasetInfo& info, EpisodeInfo episode)
+EpisodeWriter::EpisodeWriter(const fs::path& root, const DatasetInfo& info, EpisodeInfo episode,
+                             std::optional<int> index)
     : impl_(std::make_unique<Impl>()) {
+  if (index && *index < 0) {
+    throw std::invalid_argument("EpisodeWriter: index = " + std::to_string(*index) +
+                                ". Violated constraint: index >= 0");
+  }
+  impl_->index = index;
   impl_->info = info;
   impl_->episode = std::move(episode);
   if (!(info.fps > 0.0)) throw std::invalid_argument("EpisodeWriter: fps must be > 0");
@@ -135,6 +142,19 @@ fs::path EpisodeWriter::finish(bool success) {
   d.episode.success = success;
   common::write_text_atomically(d.temp / "frames.csv", d.csv);
   common::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
+  if (d.index) {
+    std::ostringstream name;
+    name << std::setw(6) << std::setfill('0') << *d.index;
+    const fs::path target = d.episodes / name.str();
+    if (fs::exists(target)) {
+      throw std::runtime_error("EpisodeWriter: episode '" + target.string() + "' already exists");
+    }
+    std::error_code ec;
+    fs::rename(d.temp, target, ec);
+    if (ec) throw std::runtime_error("EpisodeWriter: cannot move the episode to '" + target.string() + "': " + ec.message());
+    d.finished = true;
+    return target;
+  }
   // The next free index; rename fails (and we retry) if another writer took it meanwhile.
   for (int attempt = 0; attempt < 1000; ++attempt) {
     int next = 0;

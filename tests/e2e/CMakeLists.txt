@@ -14,3 +14,5 @@ vbc_add_gtest(e2e run_demo LIBS nlohmann_json::nlohmann_json opencv_videoio LABE
 add_dependencies(test_e2e_run_demo vbc)
 vbc_add_gtest(e2e sim_learned LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
 add_dependencies(test_e2e_sim_learned vbc)
+vbc_add_gtest(e2e sim_parallel LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+add_dependencies(test_e2e_sim_parallel vbc)

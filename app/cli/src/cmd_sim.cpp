@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -11,10 +12,12 @@
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/progress.hpp"
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/evaluation.hpp"
+#include "vbc/app/loop/evaluation_report.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
-#include "vbc/app/loop/learned_policy.hpp"
-#include "vbc/common/atomic_file.hpp"
+#include "vbc/app/loop/shard.hpp"
 
 namespace vbc::app {
 
@@ -27,80 +30,73 @@ struct SimOptions {
   std::string policy = "scripted";
   std::string record, video, json;
   std::string plots;  // expert: servo error PNGs
+  int jobs = 0;       // 0: all cores (1 with --video)
+  std::string shard;  // "i/N"; empty: from the environment, else the whole run
 };
 
-nlohmann::json to_json(const EpisodeResult& r) {
-  nlohmann::json placed = nlohmann::json::array();
-  for (const Placement& p : r.placed) {
-    placed.push_back({{"object", p.object},
-                      {"class", p.class_name},
-                      {"bin", p.bin.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.bin)},
-                      {"correct", p.correct},
-                      {"error_m", p.error_m}});
+struct MergeOptions {
+  std::vector<std::string> reports;
+  std::string json = "-";
+};
+
+// The part of the run this process does (--shard, else the launcher's environment).
+Shard resolve_shard(const std::string& explicit_shard) {
+  if (!explicit_shard.empty()) return parse_shard(explicit_shard);
+  return shard_from_environment(process_environment());
+}
+
+void print_summary(const nlohmann::json& report, std::ostream& out) {
+  out << "sim: " << report["successes"].get<int>() << "/" << report["episodes"].get<int>()
+      << " episodes succeeded (" << report["success_rate"].get<double>() * 100 << " %), "
+      << report["sim_time_s"].get<double>() << " s simulated in "
+      << report["timing"].value("wall_time_s", 0.0) << " s\n";
+  if (report.contains("grasp_alignment")) {
+    out << grasp_alignment_summary(grasps_from_json(report["grasp_alignment"]["grasps"])) << '\n';
   }
-  nlohmann::json j = {{"seed", r.seed},         {"success", r.success},     {"duration_s", r.duration_s},
-                      {"timed_out", r.timed_out}, {"arm_clear", r.arm_clear}, {"placed", placed},
-                      {"wall_time_s", r.wall_time_s}, {"integrator_steps", r.integrator_steps},
-                      {"stalled", r.stalled}};
-  if (r.stalled) j["stall"] = r.stall;
-  return j;
 }
 
 int run_sim(const SimOptions& o) {
-  Scenario scenario = load_scenario(o.scenario);
-  std::unique_ptr<Policy> policy = make_policy(o.policy);
-  auto* expert = dynamic_cast<ExpertPolicy*>(policy.get());
-  const auto* learned = dynamic_cast<const LearnedPolicy*>(policy.get());
-  if (expert != nullptr && !o.plots.empty()) expert->set_plot_dir(o.plots);
-  RunOptions run;
-  run.record_dir = o.record;
-  run.video = o.video;
-  EpisodeRunner runner(scenario, run);
-  nlohmann::json detail = nlohmann::json::array();
-  int successes = 0;
-  double sim_time = 0;
-  const auto wall0 = std::chrono::steady_clock::now();
-  {
-    ProgressBar bar("sim", std::size_t(o.episodes));
-    for (int k = 0; k < o.episodes; ++k) {
-      const std::uint64_t seed = o.seed + std::uint64_t(k);
-      const EpisodeResult r = runner.run(*policy, seed);
-      successes += r.success ? 1 : 0;
-      sim_time += r.sim_time_s;
-      detail.push_back(to_json(r));
-      spdlog::debug("episode seed {}: {} in {:.1f} s sim, {:.1f} s wall, {} integrator steps",
-                    seed, r.success ? "success" : "failure", r.duration_s, r.wall_time_s,
-                    r.integrator_steps);
-      if (r.stalled) spdlog::warn("episode seed {}: {}", seed, r.stall);
-      bar.advance(1, std::to_string(successes) + "/" + std::to_string(k + 1) + " ok");
+  const Shard shard = resolve_shard(o.shard);
+  EvaluationSpec spec;
+  spec.scenario = o.scenario;
+  spec.policy = o.policy;
+  for (int k = 0; k < o.episodes; ++k) {
+    if (shard.owns(std::size_t(k))) spec.seeds.push_back(o.seed + std::uint64_t(k));
+  }
+  if (spec.seeds.empty()) {
+    throw std::invalid_argument("--shard " + shard.str() + " of " + std::to_string(o.episodes) +
+                                " episodes holds no episode");
+  }
+  spec.run.record_dir = o.record;
+  spec.run.video = o.video;
+  spec.plots = o.plots;
+  spec.jobs = o.jobs > 0 ? o.jobs : (o.video.empty() ? available_cores() : 1);
+  if (!shard.whole()) spdlog::info("sim: shard {} ({}): {} of {} episodes", shard.str(), shard.source, spec.seeds.size(), o.episodes);
+  if (spec.jobs > 1) spdlog::info("sim: {} worker processes", spec.jobs);
+  const EvaluationResult run = run_evaluation(spec, terminal_progress());
+  nlohmann::json timing = {{"wall_time_s", run.wall_time_s}, {"jobs", spec.jobs}, {"episodes", run.timings}};
+  if (!shard.whole()) timing["shard"] = shard.str();
+  const nlohmann::json report = build_report(run.meta, run.records, timing);
+  if (!o.json.empty()) write_json_report(report, o.json);
+  if (o.json != "-") print_summary(report, std::cout);
+  return report["successes"] == report["episodes"] ? kExitOk : kExitTaskFailed;
+}
+
+int run_merge(const MergeOptions& o) {
+  std::vector<nlohmann::json> reports;
+  for (const std::string& path : o.reports) {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("merge: cannot read '" + path + "'");
+    try {
+      reports.push_back(nlohmann::json::parse(in));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw std::invalid_argument("merge: '" + path + "' is not JSON: " + e.what());
     }
   }
-  runner.finish();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double rate = o.episodes ? double(successes) / o.episodes : 0.0;
-  nlohmann::json report = {{"episodes", o.episodes},   {"successes", successes},
-                           {"success_rate", rate},     {"sim_time_s", sim_time},
-                           {"wall_time_s", wall},      {"scenario", scenario.name},
-                           {"policy", policy->name()}, {"uses", policy->uses()},
-                           {"episodes_detail", detail}};
-  if (learned != nullptr) report["learned"] = learned->stats();
-  if (expert != nullptr) {
-    expert->flush_plot();
-    report["grasp_alignment"] = grasp_alignment_report(expert->grasp_alignments());
-  }
-  if (o.json == "-") {
-    std::cout << report.dump(2) << '\n';
-  } else if (!o.json.empty()) {
-    common::AtomicFile out(o.json);
-    out.stream() << report.dump(2) << '\n';
-    out.commit();
-  }
-  if (o.json != "-") {
-    std::cout << "sim: " << successes << "/" << o.episodes << " episodes succeeded ("
-              << rate * 100 << " %), " << sim_time << " s simulated in " << wall << " s\n";
-    if (expert != nullptr) std::cout << grasp_alignment_summary(expert->grasp_alignments()) << '\n';
-  }
-  return successes == o.episodes ? kExitOk : kExitTaskFailed;
+  const nlohmann::json merged = merge_reports(reports, o.reports);
+  write_json_report(merged, o.json);
+  if (o.json != "-") print_summary(merged, std::cout);
+  return merged["successes"] == merged["episodes"] ? kExitOk : kExitTaskFailed;
 }
 
 }  // namespace
@@ -125,8 +121,30 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--video", opts->video, "write the scene camera of all episodes to this mp4");
   cmd->add_option("--json", opts->json, "write the JSON report to FILE ('-' = stdout)");
   cmd->add_option("--plots", opts->plots, "expert: servo error curves, one PNG per episode, here");
-  cmd->footer("Exit code 0 when every episode succeeded, 3 when some failed, 1 on bad input.");
-  cmd->callback([opts, &body] { body = [opts] { return run_sim(*opts); }; });
+  cmd->add_option("--jobs,-j", opts->jobs,
+                  "worker processes running episodes in parallel (default: all cores; 1 with --video); "
+                  "the report is the same for any number")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--shard", opts->shard,
+                  "run only shard i of N (episodes k with k % N == i), e.g. 0/4; default from "
+                  "SLURM_ARRAY_TASK_ID/_COUNT, JOB_COMPLETION_INDEX with VBC_SHARD_COUNT, or "
+                  "OMPI_COMM_WORLD_RANK/_SIZE; merge the shards' reports with `vbc sim merge`");
+  cmd->footer("Exit code 0 when every episode succeeded, 3 when some failed, 1 on bad input.\n"
+              "Everything in the JSON report except \"timing\" depends only on the scenario, seeds, "
+              "policy and model: it is identical for any --jobs and --shard split.");
+  cmd->callback([opts, cmd, &body] {
+    if (cmd->got_subcommand("merge")) return;
+    body = [opts] { return run_sim(*opts); };
+  });
+
+  auto merge = std::make_shared<MergeOptions>();
+  CLI::App* m = cmd->add_subcommand(
+      "merge", "Merge the JSON reports of shards (or any parts) of one evaluation into one report");
+  m->add_option("reports", merge->reports, "the parts' JSON reports")->required()->check(CLI::ExistingFile);
+  m->add_option("--json", merge->json, "write the merged report to FILE ('-' = stdout)")->capture_default_str();
+  m->footer("The merged report is the one a single process would have written for all the parts' "
+            "episodes (except \"timing\").");
+  m->callback([merge, &body] { body = [merge] { return run_merge(*merge); }; });
 }
 
 }  // namespace vbc::app

@@ -132,7 +132,7 @@ void EpisodeRunner::finish() {
   }
 }
 
-EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
+EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::optional<int> record_index) {
   Impl& m = *impl_;
   const Scenario& sc = m.scenario;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -168,7 +168,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     ep.scenario = sc.name;
     for (const sim::ObjectConfig& o : cfg.objects) ep.objects.push_back({o.name, o.class_name});
     ep.camera = info.cameras.front();
-    writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep);
+    writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep, record_index);
   }
 
   const double dt = 1.0 / sc.control_rate;
@@ -299,6 +299,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed) {
     result.placed.push_back(p);
   }
   result.success = all && result.arm_clear && !result.stalled;
+  result.policy_stats = policy.episode_stats();
   if (writer) writer->finish(result.success);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -137,6 +137,16 @@ ExpertPolicy::~ExpertPolicy() {
   }
 }
 
+nlohmann::json ExpertPolicy::episode_stats() const {
+  std::vector<GraspAlignment> mine;
+  if (ep_) {
+    for (const GraspAlignment& g : alignments_) {
+      if (g.seed == ep_->seed) mine.push_back(g);
+    }
+  }
+  return {{"grasps", grasp_alignment_report(mine)["grasps"]}};
+}
+
 void ExpertPolicy::flush_plot() {
   if (!ep_ || ep_->plotted || plot_dir_.empty() || ep_->trace.empty()) return;
   ep_->plotted = true;

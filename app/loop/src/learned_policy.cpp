@@ -147,6 +147,23 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
     fallback_ += ep_->decider->fallback_transitions();
   }
   ep_ = std::move(ep);
+  episode_scene_frames0_ = scene_frames_;
+  episode_crops0_ = crops_;
+  episode_given_up0_ = given_up_;
+}
+
+nlohmann::json LearnedPolicy::episode_stats() const {
+  const long cnn = ep_ ? ep_->decider->cnn_transitions() : 0;
+  const long fallback = ep_ ? ep_->decider->fallback_transitions() : 0;
+  return {{"learned",
+           {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}}},
+            {"scene_frames", scene_frames_ - episode_scene_frames0_},
+            {"crops", crops_ - episode_crops0_},
+            {"objects_given_up", given_up_ - episode_given_up0_}}}};
+}
+
+nlohmann::json LearnedPolicy::report_config() const {
+  return {{"learned", {{"scene_every_ticks", config_.scene_every}}}};
 }
 
 nlohmann::json LearnedPolicy::stats() const {

@@ -98,7 +98,8 @@ void DemoAnalysisConfig::validate() const {
 DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
                           const vp::SceneRegistry& registry, const Scenario& scenario,
                           const SceneMatch& match, policy::PolicyModel* model,
-                          const fs::path& annotated, const DemoAnalysisConfig& config) {
+                          const fs::path& annotated, const DemoAnalysisConfig& config,
+                          const ProgressFactory& progress) {
   config.validate();
   const auto wall0 = std::chrono::steady_clock::now();
   const sim::SimConfig& cell = scenario.sim;

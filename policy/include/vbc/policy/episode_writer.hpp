@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <opencv2/core.hpp>
 
@@ -19,9 +20,11 @@ class EpisodeWriter {
  public:
   /// Opens the next episode of the dataset at `root`: creates `root` and writes
   /// `dataset.json` from `info` when absent; otherwise checks that its class names equal
-  /// `info`'s. @throws std::runtime_error when they differ or a folder cannot be created.
+  /// `info`'s. `index`: the episode's folder episodes/<index> (6 digits); default the next
+  /// free index when finished. @throws std::runtime_error when they differ or a folder cannot
+  /// be created; std::invalid_argument for a negative index.
   EpisodeWriter(const std::filesystem::path& root, const DatasetInfo& info,
-                EpisodeInfo episode);
+                EpisodeInfo episode, std::optional<int> index = std::nullopt);
   /// Removes the temporary folder unless finish() succeeded.
   ~EpisodeWriter();
   EpisodeWriter(const EpisodeWriter&) = delete;
@@ -36,7 +39,7 @@ class EpisodeWriter {
 
   /// Writes frames.csv and episode.json (with `success`), closes the videos and renames the
   /// folder into place. @returns the episode folder. @throws std::runtime_error with no
-  /// frames or on a write error.
+  /// frames, on a write error, or when the given index is already taken.
   std::filesystem::path finish(bool success);
 
   /// Frames added so far.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -91,6 +92,15 @@ class Policy {
   /// Called at the start of each episode.
   virtual void reset(const Scenario& scenario, std::uint64_t seed) = 0;
   virtual Action act(const Observation& obs) = 0;
+  /// The current episode's own figures for the report (since the last reset()), such as the
+  /// learned policy's phase transitions or the expert's grasps. A report over many episodes
+  /// adds the numbers and concatenates the arrays (evaluation_report.hpp). Default: none.
+  virtual nlohmann::json episode_stats() const { return nlohmann::json::object(); }
+  /// Settings of the policy the report states once, merged into the summed episode_stats
+  /// (e.g. {"learned": {"scene_every_ticks": 3}}). Default: none.
+  virtual nlohmann::json report_config() const { return nlohmann::json::object(); }
+  /// Called once after the last episode of a run (the expert writes its pending plot).
+  virtual void finish_run() {}
 };
 
 /// Where one object ended.
@@ -115,6 +125,7 @@ struct EpisodeResult {
   bool stalled = false;
   std::string stall;  ///< what stalled, when stalled
   std::vector<Placement> placed;
+  nlohmann::json policy_stats = nlohmann::json::object();  ///< Policy::episode_stats() at the end
 };
 
 /// Options of a run.
@@ -137,8 +148,10 @@ class EpisodeRunner {
   EpisodeRunner& operator=(const EpisodeRunner&) = delete;
 
   /// Runs the episode of `seed` to the end (policy done or time limit), settles, judges.
+  /// `record_index`: where a recorded episode goes (episodes/<index>), default the next free
+  /// index of the dataset; parallel collection gives each episode its index up front.
   /// @throws std::runtime_error if the simulation fails or an output cannot be written.
-  EpisodeResult run(Policy& policy, std::uint64_t seed);
+  EpisodeResult run(Policy& policy, std::uint64_t seed, std::optional<int> record_index = std::nullopt);
   /// Closes the video (renaming it into place). Also done by the destructor.
   void finish();
 

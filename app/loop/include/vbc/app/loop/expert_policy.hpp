@@ -89,6 +89,9 @@ class ExpertPolicy : public Policy {
   const std::vector<GraspAlignment>& grasp_alignments() const { return alignments_; }
   /// Writes the pending plot (done automatically when an episode ends or the next starts).
   void flush_plot();
+  /// {"grasps": [...]}: this episode's grasp alignments (grasp_alignment_report's entries).
+  nlohmann::json episode_stats() const override;
+  void finish_run() override { flush_plot(); }
 
  private:
   struct Episode;

@@ -72,6 +72,10 @@ class LearnedPolicy : public Policy {
   /// Counts over every episode so far: phase transitions decided with the CNN and by the
   /// fallback, scene frames classified, crops run, objects given up.
   nlohmann::json stats() const;
+  /// {"learned": {...}}: the counts of stats() for the current episode alone.
+  nlohmann::json episode_stats() const override;
+  /// {"learned": {"scene_every_ticks": n}}.
+  nlohmann::json report_config() const override;
 
  private:
   struct Episode;
@@ -84,6 +88,7 @@ class LearnedPolicy : public Policy {
   std::unique_ptr<Model> model_;
   std::unique_ptr<Episode> ep_;
   long scene_frames_ = 0, crops_ = 0, given_up_ = 0, cnn_ = 0, fallback_ = 0;
+  long episode_scene_frames0_ = 0, episode_crops0_ = 0, episode_given_up0_ = 0;  // at reset()
 };
 
 }  // namespace vbc::app

@@ -11,6 +11,7 @@
 
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
+#include "vbc/app/loop/progress.hpp"
 #include "vbc/app/video/task_extraction.hpp"
 
 namespace vbc::app {

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// Runs many seeded episodes of one scenario and policy, in this process or spread over
+/// worker processes (`--jobs N`), and returns their records for evaluation_report.hpp.
+///
+/// Workers are forked before anything heavy is loaded (no EGL context, no model, no thread
+/// pool exists yet), each builds its own world, renderer and policy, and runs the seeds
+/// k, k + N, k + 2N, ... of the list it is given. It sends one JSON line per finished episode
+/// through a pipe; the parent gathers them. An episode's result depends only on its scenario,
+/// seed and policy, so the records are the same for any number of workers.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/evaluation_report.hpp"
+#include "vbc/app/loop/progress.hpp"
+
+namespace vbc::app {
+
+struct EvaluationSpec {
+  std::string scenario;                ///< scenario YAML file
+  std::string policy = "scripted";     ///< make_policy name: scripted, expert or a model folder
+  std::vector<std::uint64_t> seeds;    ///< the episodes to run, in this order
+  /// With RunOptions::record_dir: episode seeds[i] is recorded as episodes/<first_index + i>
+  /// (unset: the dataset's next free index at the start).
+  std::optional<int> first_index;
+  RunOptions run;                      ///< recording; a single video needs jobs == 1
+  std::filesystem::path plots;         ///< expert: one servo-error PNG per episode here
+  int jobs = 1;                        ///< worker processes (1: in this process)
+};
+
+struct EvaluationResult {
+  ReportMeta meta;
+  std::vector<nlohmann::json> records;  ///< episode_record of each episode, in seed order
+  std::vector<nlohmann::json> timings;  ///< episode_timing of each episode, in seed order
+  double wall_time_s = 0;
+};
+
+/// The number of processor cores this process may use (at least 1).
+int available_cores();
+
+/// Runs the episodes. `progress` advances once per finished episode with "k/n ok".
+/// @throws std::invalid_argument for jobs < 1 or a video with jobs > 1; std::runtime_error
+/// when a worker fails (its message) or dies.
+EvaluationResult run_evaluation(const EvaluationSpec& spec, const ProgressFactory& progress = {});
+
+/// The next free episode index of the dataset at `root` (0 for none).
+int next_episode_index(const std::filesystem::path& root);
+
+}  // namespace vbc::app

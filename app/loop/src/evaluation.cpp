@@ -1,0 +1,248 @@
+#include "vbc/app/loop/evaluation.hpp"
+
+#include <poll.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/loop/expert_policy.hpp"
+
+namespace vbc::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+int available_cores() {
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+int next_episode_index(const fs::path& root) {
+  int next = 0;
+  const fs::path episodes = root / "episodes";
+  if (!fs::is_directory(episodes)) return 0;
+  for (const auto& e : fs::directory_iterator(episodes)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() == 6 && std::all_of(n.begin(), n.end(), ::isdigit)) next = std::max(next, std::stoi(n) + 1);
+  }
+  return next;
+}
+
+namespace {
+
+using Emit = std::function<void(const json& record, const json& timing)>;
+
+// Runs spec.seeds[i] for every i in `mine`, in this process.
+ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, const Emit& emit) {
+  const Scenario scenario = load_scenario(spec.scenario);
+  std::unique_ptr<Policy> policy = make_policy(spec.policy);
+  if (auto* expert = dynamic_cast<ExpertPolicy*>(policy.get()); expert != nullptr && !spec.plots.empty()) {
+    expert->set_plot_dir(spec.plots);
+  }
+  EpisodeRunner runner(scenario, spec.run);
+  const bool record = !spec.run.record_dir.empty();
+  for (const std::size_t i : mine) {
+    const std::uint64_t seed = spec.seeds[i];
+    std::optional<int> index;
+    if (record) index = *spec.first_index + static_cast<int>(i);
+    const EpisodeResult r = runner.run(*policy, seed, index);
+    spdlog::debug("episode seed {}: {} in {:.1f} s sim, {:.1f} s wall, {} integrator steps", seed,
+                  r.success ? "success" : "failure", r.duration_s, r.wall_time_s, r.integrator_steps);
+    if (r.stalled) spdlog::warn("episode seed {}: {}", seed, r.stall);
+    emit(episode_record(r), episode_timing(r));
+  }
+  policy->finish_run();
+  runner.finish();
+  return report_meta(scenario, *policy);
+}
+
+void write_all(int fd, const std::string& text) {
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) ::_exit(3);  // the parent is gone
+    p += n;
+    left -= std::size_t(n);
+  }
+}
+
+// A forked worker: runs its episodes, one JSON line each, then {"meta"}; never returns.
+[[noreturn]] void worker_main(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, int fd) {
+  int code = 0;
+  try {
+    const ReportMeta meta = run_here(spec, mine, [&](const json& record, const json& timing) {
+      write_all(fd, json{{"record", record}, {"timing", timing}}.dump() + "\n");
+    });
+    write_all(fd, json{{"meta", meta_json(meta)}}.dump() + "\n");
+  } catch (const std::exception& e) {
+    write_all(fd, json{{"error", e.what()}}.dump() + "\n");
+    code = 1;
+  }
+  ::close(fd);
+  ::_exit(code);  // no atexit handlers, no flushing of the parent's buffers
+}
+
+struct Worker {
+  pid_t pid = -1;
+  int fd = -1;
+  std::string buffer;
+  std::optional<std::string> error;
+  bool sent_meta = false;
+};
+
+void stop_workers(std::vector<Worker>& workers) {
+  for (Worker& w : workers) {
+    if (w.pid > 0) ::kill(w.pid, SIGTERM);
+  }
+  for (Worker& w : workers) {
+    if (w.pid > 0) ::waitpid(w.pid, nullptr, 0);
+    if (w.fd >= 0) ::close(w.fd);
+    w.pid = -1;
+    w.fd = -1;
+  }
+}
+
+}  // namespace
+
+EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory& progress) {
+  EvaluationSpec spec = in;
+  if (spec.jobs < 1) {
+    throw std::invalid_argument("--jobs = " + std::to_string(spec.jobs) + ". Violated constraint: jobs >= 1");
+  }
+  if (spec.jobs > 1 && !spec.run.video.empty()) {
+    throw std::invalid_argument("--video writes one video of all episodes in order: it needs --jobs 1");
+  }
+  if (!spec.run.record_dir.empty() && !spec.first_index) spec.first_index = next_episode_index(spec.run.record_dir);
+  const int jobs = std::min<int>(spec.jobs, std::max<std::size_t>(1, spec.seeds.size()));
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto bar = start_progress(progress, "sim", spec.seeds.size());
+  EvaluationResult result;
+  int successes = 0, finished = 0;
+  auto take = [&](const json& record, const json& timing) {
+    successes += record.at("success").get<bool>() ? 1 : 0;
+    ++finished;
+    result.records.push_back(record);
+    result.timings.push_back(timing);
+    bar->advance(1, std::to_string(successes) + "/" + std::to_string(finished) + " ok");
+  };
+
+  if (jobs == 1) {
+    std::vector<std::size_t> all(spec.seeds.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    result.meta = run_here(spec, all, take);
+  } else {
+    std::vector<Worker> workers(static_cast<std::size_t>(jobs));
+    for (int j = 0; j < jobs; ++j) {
+      std::vector<std::size_t> mine;
+      for (std::size_t i = std::size_t(j); i < spec.seeds.size(); i += std::size_t(jobs)) mine.push_back(i);
+      int fds[2];
+      if (::pipe(fds) != 0) {
+        stop_workers(workers);
+        throw std::runtime_error(std::string("--jobs: cannot create a pipe: ") + std::strerror(errno));
+      }
+      const pid_t pid = ::fork();
+      if (pid < 0) {
+        ::close(fds[0]);
+        ::close(fds[1]);
+        stop_workers(workers);
+        throw std::runtime_error(std::string("--jobs: cannot start a worker: ") + std::strerror(errno));
+      }
+      if (pid == 0) {
+        ::close(fds[0]);
+        for (int k = 0; k < j; ++k) ::close(workers[std::size_t(k)].fd);
+        worker_main(spec, mine, fds[1]);
+      }
+      ::close(fds[1]);
+      workers[std::size_t(j)].pid = pid;
+      workers[std::size_t(j)].fd = fds[0];
+    }
+    std::optional<json> meta;
+    try {
+      std::size_t open = workers.size();
+      while (open > 0) {
+        std::vector<pollfd> fds;
+        std::vector<Worker*> who;
+        for (Worker& w : workers) {
+          if (w.fd >= 0) {
+            fds.push_back({w.fd, POLLIN, 0});
+            who.push_back(&w);
+          }
+        }
+        if (::poll(fds.data(), fds.size(), -1) < 0) {
+          if (errno == EINTR) continue;
+          throw std::runtime_error(std::string("--jobs: poll failed: ") + std::strerror(errno));
+        }
+        for (std::size_t k = 0; k < fds.size(); ++k) {
+          if (fds[k].revents == 0) continue;
+          Worker& w = *who[k];
+          char chunk[65536];
+          const ssize_t n = ::read(w.fd, chunk, sizeof chunk);
+          if (n < 0 && errno == EINTR) continue;
+          if (n <= 0) {
+            ::close(w.fd);
+            w.fd = -1;
+            --open;
+            continue;
+          }
+          w.buffer.append(chunk, std::size_t(n));
+          std::size_t eol;
+          while ((eol = w.buffer.find('\n')) != std::string::npos) {
+            const json line = json::parse(w.buffer.substr(0, eol));
+            w.buffer.erase(0, eol + 1);
+            if (line.contains("record")) {
+              take(line.at("record"), line.at("timing"));
+            } else if (line.contains("meta")) {
+              meta = line.at("meta");
+              w.sent_meta = true;
+            } else if (line.contains("error")) {
+              w.error = line.at("error").get<std::string>();
+            }
+          }
+        }
+      }
+    } catch (...) {
+      stop_workers(workers);
+      throw;
+    }
+    for (std::size_t j = 0; j < workers.size(); ++j) {
+      Worker& w = workers[j];
+      int status = 0;
+      ::waitpid(w.pid, &status, 0);
+      w.pid = -1;
+      if (w.error) throw std::runtime_error(*w.error);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !w.sent_meta) {
+        throw std::runtime_error("--jobs: worker " + std::to_string(j) + " died (" +
+                                 (WIFSIGNALED(status) ? std::string("signal ") + strsignal(WTERMSIG(status))
+                                                      : "exit code " + std::to_string(WEXITSTATUS(status))) +
+                                 ")");
+      }
+    }
+    result.meta = meta_from_json(*meta);
+  }
+  bar->finish();
+  auto by_seed = [](const json& a, const json& b) {
+    return a.at("seed").get<std::uint64_t>() < b.at("seed").get<std::uint64_t>();
+  };
+  std::sort(result.records.begin(), result.records.end(), by_seed);
+  std::sort(result.timings.begin(), result.timings.end(), by_seed);
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
+}
+
+}  // namespace vbc::app
