@@ -7,6 +7,7 @@ vbc_add_component(policy
     src/cifar10.cpp
     src/dataset.cpp
     src/dataset_info.cpp
+    src/dataset_merge.cpp
     src/episode_dataset.cpp
     src/episode_writer.cpp
     src/evaluation.cpp

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <set>
 
 #include <gmock/gmock.h>
@@ -111,6 +113,53 @@ TEST_F(CollectCli, WristVideoBesideTheSceneVideo) {
   EXPECT_EQ(frame.rows, 240);
   // The wrist camera looks down at the table: a lit image, not an empty one.
   EXPECT_GT(cv::mean(frame)[0], 20.0);
+}
+
+// Every file of a dataset, by relative path, with its bytes.
+std::map<std::string, std::string> dataset_files(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file()) continue;
+    std::ifstream in(e.path(), std::ios::binary);
+    files[fs::relative(e.path(), root).string()] = std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  return files;
+}
+
+// --jobs 2, and two shards joined by `vbc collect merge`, write the dataset of --jobs 1, byte
+// for byte: episodes numbered in seed order, the same frames, labels and videos.
+TEST_F(CollectCli, ParallelAndShardedCollectionWriteTheSameDataset) {
+  const std::string base = vbc() + " collect --scenario " + (dir_ / "short.yaml").string() +
+                           " --policy scripted --seed 7 --episodes 3 --out ";
+  auto r = run_command(base + (dir_ / "one").string() + " --jobs 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(base + (dir_ / "two").string() + " --jobs 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(base + (dir_ / "s0").string() + " --jobs 1 --shard 0/2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command("JOB_COMPLETION_INDEX=1 VBC_SHARD_COUNT=2 " + base + (dir_ / "s1").string() + " --jobs 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(vbc() + " collect merge " + (dir_ / "s1").string() + " " + (dir_ / "s0").string() + " --out " +
+                  (dir_ / "merged").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const auto one = dataset_files(dir_ / "one");
+  ASSERT_EQ(one.count("episodes/000002/episode.json"), 1u);
+  EXPECT_EQ(nlohmann::json::parse(one.at("episodes/000001/episode.json"))["seed"], 8);
+  EXPECT_EQ(dataset_files(dir_ / "s1").size() * 2, dataset_files(dir_ / "s0").size() + 1);  // 1 episode, 2
+  for (const char* other : {"two", "merged"}) {
+    const auto files = dataset_files(dir_ / other);
+    ASSERT_EQ(files.size(), one.size()) << other;
+    for (const auto& [name, bytes] : one) {
+      ASSERT_EQ(files.count(name), 1u) << other << " lacks " << name;
+      EXPECT_TRUE(files.at(name) == bytes) << other << ": " << name << " differs";
+    }
+  }
+  // A seed in two parts is refused.
+  r = run_command(vbc() + " collect merge " + (dir_ / "one").string() + " " + (dir_ / "s0").string() + " --out " +
+                  (dir_ / "again").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("seed 7 is in"));
 }
 
 TEST_F(CollectCli, BadScenarioIsAClearError) {

@@ -31,8 +31,9 @@ vbc_edge_probe(sim_not_perception      sim     vbc/perception/tag_family.hpp  fa
 vbc_edge_probe(sim_not_control         sim     vbc/control/phase.hpp          fail)
 vbc_edge_probe(perception_not_sim      perception vbc/sim/arm_interface.hpp   fail)
 
-# The common helpers: every component may use them, they use nothing of vbc.
-vbc_edge_probe(policy_sees_common      policy  vbc/common/atomic_file.hpp     pass)
+# The common helpers: components use them privately, the app layers publicly; they use
+# nothing of vbc.
+vbc_edge_probe(io_sees_common          app_io  vbc/common/atomic_file.hpp     pass)
 vbc_edge_probe(common_not_perception   common  vbc/perception/tag_family.hpp  fail)
 vbc_edge_probe(common_not_app_io       common  vbc/app/io/scenario_file.hpp   fail)
 

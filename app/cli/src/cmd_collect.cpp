@@ -15,7 +15,10 @@
 #include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/evaluation.hpp"
+#include "vbc/app/loop/shard.hpp"
 #include "vbc/policy/dataset.hpp"
+#include "vbc/policy/dataset_merge.hpp"
 
 namespace vbc::app {
 namespace {
@@ -29,7 +32,9 @@ struct CollectOptions {
   fs::path out;
   std::string policy = "expert";
   std::string json;
+  std::string shard;  // "i/N"; empty: from the environment
   bool wrist = false;
+  int jobs = 0;  // 0: all cores
 };
 
 // Seeds whose episodes are already complete in the dataset (an interrupted collection left
@@ -48,40 +53,44 @@ std::set<std::uint64_t> recorded_seeds(const fs::path& root) {
 
 int run_collect(const CollectOptions& o) {
   const Scenario scenario = load_scenario(o.scenario);
-  auto policy = make_policy(o.policy);
   const auto done = recorded_seeds(o.out);
   std::vector<std::uint64_t> todo;
+  const Shard shard = resolve_shard(o.shard);
+  if (!shard.whole()) spdlog::info("collect: shard {} ({})", shard.str(), shard.source);
+  std::size_t owned = 0;  // episodes of this shard
   for (int k = 0; k < o.episodes; ++k) {
-    if (!done.count(o.seed + static_cast<std::uint64_t>(k))) todo.push_back(o.seed + static_cast<std::uint64_t>(k));
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(k);
+    if (!shard.owns(std::size_t(k))) continue;
+    ++owned;
+    if (!done.count(seed)) todo.push_back(seed);
   }
-  if (todo.size() < static_cast<std::size_t>(o.episodes)) {
-    spdlog::info("resuming: {} of {} episodes are already in {}", o.episodes - todo.size(), o.episodes, o.out.string());
+  if (todo.size() < owned) {
+    spdlog::info("resuming: {} of {} episodes are already in {}", owned - todo.size(), owned, o.out.string());
   }
-  RunOptions run;
-  run.record_dir = o.out;
-  run.record_wrist = o.wrist;
-  EpisodeRunner runner(scenario, run);
+  EvaluationSpec spec;
+  spec.scenario = o.scenario;
+  spec.policy = o.policy;
+  spec.seeds = todo;
+  spec.run.record_dir = o.out;
+  spec.run.record_wrist = o.wrist;
+  spec.jobs = o.jobs > 0 ? o.jobs : available_cores();
+  if (spec.jobs > 1 && todo.size() > 1) spdlog::info("collect: {} worker processes", spec.jobs);
+  const EvaluationResult run = todo.empty() ? EvaluationResult{} : run_evaluation(spec, terminal_progress());
   nlohmann::json detail = nlohmann::json::array();
   int successes = 0;
-  {
-    ProgressBar bar("collect", todo.size());
-    for (const auto seed : todo) {
-      const EpisodeResult r = runner.run(*policy, seed);
-      successes += r.success ? 1 : 0;
-      detail.push_back({{"seed", seed}, {"success", r.success}, {"duration_s", r.duration_s}});
-      bar.advance(1, std::to_string(successes) + " ok");
-    }
+  for (const nlohmann::json& r : run.records) {
+    successes += r["success"].get<bool>() ? 1 : 0;
+    detail.push_back({{"seed", r["seed"]}, {"success", r["success"]}, {"duration_s", r["duration_s"]}});
   }
-  runner.finish();
   const nlohmann::json report = {{"dataset", o.out.string()}, {"scenario", scenario.name},
-                                 {"policy", policy->name()}, {"first_seed", o.seed},
-                                 {"episodes", o.episodes}, {"already_recorded", o.episodes - todo.size()},
+                                 {"policy", o.policy}, {"first_seed", o.seed},
+                                 {"episodes", owned}, {"already_recorded", owned - todo.size()},
                                  {"recorded", todo.size()}, {"successes", successes},
                                  {"episodes_detail", detail}};
   if (!o.json.empty()) write_json_report(report, o.json);
   if (o.json != "-") {
     std::cout << "collect: recorded " << todo.size() << " episodes (" << successes << " successful) into "
-              << o.out.string() << "; " << (o.episodes - todo.size()) << " were already there\n";
+              << o.out.string() << "; " << (owned - todo.size()) << " were already there\n";
   }
   return kExitOk;
 }
@@ -100,7 +109,33 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
       ->check(CLI::IsMember({"expert", "scripted"}))->capture_default_str();
   cmd->add_flag("--wrist", o->wrist, "also record the wrist camera (wrist.mp4 in each episode)");
   cmd->add_option("--json", o->json, "write a JSON report to FILE ('-' = stdout)");
-  cmd->callback([o, &body] { body = [o] { return run_collect(*o); }; });
+  cmd->add_option("--jobs,-j", o->jobs,
+                  "worker processes recording episodes in parallel (default: all cores); episode "
+                  "folders are numbered in seed order, as with --jobs 1")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--shard", o->shard,
+                  "record only shard i of N (episodes k with k % N == i), e.g. 0/4; default from the "
+                  "Slurm, Kubernetes or MPI environment; join the shards with `vbc collect merge`");
+  cmd->callback([o, cmd, &body] {
+    if (cmd->got_subcommand("merge")) return;
+    body = [o] { return run_collect(*o); };
+  });
+
+  auto parts = std::make_shared<std::vector<fs::path>>();
+  auto merged = std::make_shared<fs::path>();
+  auto* m = cmd->add_subcommand(
+      "merge", "Merge the datasets of shards (or any parts) of one collection into one dataset");
+  m->add_option("datasets", *parts, "the parts' dataset folders")->required()->check(CLI::ExistingDirectory);
+  m->add_option("--out", *merged, "the merged dataset (a new folder)")->required();
+  m->footer("Episodes are renumbered in seed order: the dataset one process collecting every seed writes.");
+  m->callback([parts, merged, &body] {
+    body = [parts, merged] {
+      const std::size_t n = policy::merge_datasets(*parts, *merged);
+      std::cout << "collect merge: " << n << " episodes from " << parts->size() << " datasets into "
+                << merged->string() << "\n";
+      return int(kExitOk);
+    };
+  });
 }
 
 }  // namespace vbc::app

@@ -1,6 +1,8 @@
 // vbc sim: headless simulation episodes of a scenario with a policy; success report.
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -32,6 +34,7 @@ struct SimOptions {
   std::string plots;  // expert: servo error PNGs
   int jobs = 0;       // 0: all cores (1 with --video)
   std::string shard;  // "i/N"; empty: from the environment, else the whole run
+  bool profile = false;
 };
 
 struct MergeOptions {
@@ -39,17 +42,24 @@ struct MergeOptions {
   std::string json = "-";
 };
 
-// The part of the run this process does (--shard, else the launcher's environment).
-Shard resolve_shard(const std::string& explicit_shard) {
-  if (!explicit_shard.empty()) return parse_shard(explicit_shard);
-  return shard_from_environment(process_environment());
-}
-
 void print_summary(const nlohmann::json& report, std::ostream& out) {
   out << "sim: " << report["successes"].get<int>() << "/" << report["episodes"].get<int>()
       << " episodes succeeded (" << report["success_rate"].get<double>() * 100 << " %), "
       << report["sim_time_s"].get<double>() << " s simulated in "
       << report["timing"].value("wall_time_s", 0.0) << " s\n";
+  if (report["timing"].contains("profile")) {
+    const nlohmann::json& p = report["timing"]["profile"];
+    out << "profile: CPU seconds per simulated second (" << p["sim_time_s"].get<double>() << " s simulated)\n";
+    for (auto it = p["stages"].begin(); it != p["stages"].end(); ++it) {
+      const std::string& name = it.key();
+      const int depth = int(std::count(name.begin(), name.end(), '/'));
+      char line[160];
+      std::snprintf(line, sizeof line, "  %-*s%-*s %8.4f  (%ld calls)\n", 2 * depth, "", 40 - 2 * depth,
+                    name.substr(name.rfind('/') + 1).c_str(), it.value()["cpu_s_per_sim_s"].get<double>(),
+                    it.value()["calls"].get<long>());
+      out << line;
+    }
+  }
   if (report.contains("grasp_alignment")) {
     out << grasp_alignment_summary(grasps_from_json(report["grasp_alignment"]["grasps"])) << '\n';
   }
@@ -69,6 +79,7 @@ int run_sim(const SimOptions& o) {
   }
   spec.run.record_dir = o.record;
   spec.run.video = o.video;
+  spec.run.profile = o.profile;
   spec.plots = o.plots;
   spec.jobs = o.jobs > 0 ? o.jobs : (o.video.empty() ? available_cores() : 1);
   if (!shard.whole()) spdlog::info("sim: shard {} ({}): {} of {} episodes", shard.str(), shard.source, spec.seeds.size(), o.episodes);
@@ -125,6 +136,10 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
                   "worker processes running episodes in parallel (default: all cores; 1 with --video); "
                   "the report is the same for any number")
       ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--profile", opts->profile,
+               "time every stage of the loop (physics, rendering per camera, the policy's tag "
+               "detection, CNN and servo, recording): a table of CPU seconds per simulated second, "
+               "and \"timing\".\"profile\" in the JSON report");
   cmd->add_option("--shard", opts->shard,
                   "run only shard i of N (episodes k with k % N == i), e.g. 0/4; default from "
                   "SLURM_ARRAY_TASK_ID/_COUNT, JOB_COMPLETION_INDEX with VBC_SHARD_COUNT, or "

@@ -136,6 +136,9 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   Impl& m = *impl_;
   const Scenario& sc = m.scenario;
   const auto wall0 = std::chrono::steady_clock::now();
+  EpisodeResult result;
+  StageProfile* profile = m.options.profile ? &result.profile : nullptr;
+  const double cpu0 = process_cpu_seconds();
   sim::RenderConfig render_config;
   const sim::SimConfig cfg = sample_episode(sc, seed, &render_config);
   sim::World world(cfg);
@@ -177,13 +180,14 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   obs.arm = &world.arm();
   obs.cameras = &sc.cameras;
   obs.e_M_tcp = truth.e_M_tcp;
-  EpisodeResult result;
+  obs.profile = profile;
   result.seed = seed;
   bool done = false;
   long tick = 0;
   // Steps the world; a stall ends the episode as it stands (false), recorded in the result.
   auto step_or_stall = [&](double seconds) {
     try {
+      ScopedStage stage(profile, "physics");
       world.step(seconds);
       return true;
     } catch (const sim::SimulationStalled& e) {
@@ -208,6 +212,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         if (!recorded && !policy.wants_image(i, tick)) continue;
         sim::CameraView view = sc.cameras[i].view;
         view.w_M_c = obs.w_M_c[i];
+        ScopedStage stage(profile, "render " + sc.cameras[i].name);
         obs.images[i] = m.renderer->render(visuals, view);
       }
     }
@@ -218,9 +223,14 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     } else {
       obs.truth = nullptr;
     }
-    const Action action = policy.act(obs);
+    Action action;
+    {
+      ScopedStage stage(profile, "policy");
+      action = policy.act(obs);
+    }
     ++tick;
     if (render && m.scene_camera >= 0) {
+      ScopedStage stage(profile, "recording");
       const cv::Mat& frame = obs.images[m.scene_camera];
       if (want_video) {
         m.video.write(frame);
@@ -303,6 +313,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   if (writer) writer->finish(result.success);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (profile != nullptr) profile->add("episode", process_cpu_seconds() - cpu0, result.wall_time_s);
   return result;
 }
 

@@ -51,7 +51,42 @@ json episode_record(const EpisodeResult& r) {
   return j;
 }
 
-json episode_timing(const EpisodeResult& r) { return {{"seed", r.seed}, {"wall_time_s", r.wall_time_s}}; }
+json episode_timing(const EpisodeResult& r) {
+  json j = {{"seed", r.seed}, {"wall_time_s", r.wall_time_s}};
+  if (!r.profile.stages().empty()) j["profile"] = r.profile.to_json();
+  return j;
+}
+
+json profile_summary(const json& episode_timings, double sim_time_s) {
+  StageProfile total;
+  bool any = false;
+  for (const json& e : episode_timings) {
+    if (!e.contains("profile")) continue;
+    total.merge(StageProfile::from_json(e["profile"]));
+    any = true;
+  }
+  if (!any) return nullptr;
+  // What the named top-level stages leave of the episode: set-up, world state, bookkeeping.
+  const auto& all = total.stages();
+  if (const auto episode = all.find("episode"); episode != all.end()) {
+    double cpu = episode->second.cpu_s, wall = episode->second.wall_s;
+    for (const auto& [name, t] : all) {
+      if (name != "episode" && name.find('/') == std::string::npos) {
+        cpu -= t.cpu_s;
+        wall -= t.wall_s;
+      }
+    }
+    total.add("other", cpu, wall);
+  }
+  json stages = json::object();
+  for (const auto& [name, t] : total.stages()) {
+    stages[name] = {{"cpu_s", t.cpu_s},
+                    {"wall_s", t.wall_s},
+                    {"calls", t.calls},
+                    {"cpu_s_per_sim_s", sim_time_s > 0 ? t.cpu_s / sim_time_s : 0.0}};
+  }
+  return {{"sim_time_s", sim_time_s}, {"stages", stages}};
+}
 
 void add_stats(json& a, const json& b) {
   if (a.is_null()) {
@@ -120,6 +155,10 @@ json build_report(const ReportMeta& meta, std::vector<json> records, const json&
   }
   report["episodes_detail"] = std::move(records);
   report["timing"] = timing;
+  if (timing.contains("episodes")) {
+    const json profile = profile_summary(timing["episodes"], sim_time);
+    if (!profile.is_null()) report["timing"]["profile"] = profile;
+  }
   return report;
 }
 

@@ -237,7 +237,13 @@ Action ExpertPolicy::act(const Observation& obs) {
     if (ep.scene >= 0 && ep.ticks % config_.scene_every == 0 &&
         static_cast<std::size_t>(ep.scene) < obs.images.size() && !obs.images[ep.scene].empty()) {
       const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
-      for (const perception::TagDetection& d : ep.detector->detect(to_grey(obs.images[ep.scene]))) {
+      std::vector<perception::TagDetection> scene_tags;
+      {
+        ScopedStage stage(obs.profile, "policy/tag detection scene");
+        scene_tags = ep.detector->detect(to_grey(obs.images[ep.scene]));
+      }
+      ScopedStage stage(obs.profile, "policy/tag pose scene");
+      for (const perception::TagDetection& d : scene_tags) {
         double size = 0;
         for (const auto& o : truth.objects) size = same_tag(d, o.config.tag) ? o.config.tag.size : size;
         for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
@@ -334,6 +340,7 @@ Action ExpertPolicy::act(const Observation& obs) {
     const bool wrist_seen =
         static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
     if (wrist_seen) {
+      ScopedStage stage(obs.profile, "policy/tag detection wrist");
       tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
     }
     auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
@@ -342,6 +349,7 @@ Action ExpertPolicy::act(const Observation& obs) {
       }
       return std::nullopt;
     };
+    ScopedStage servo_stage(obs.profile, "policy/servo");
     const control::SkillCommand cmd =
         ep.driver->tick(wrist_seen ? &tags : nullptr, *arm,
                         held ? std::nullopt : scene_pose(o.tag), scene_pose(bin.tag), ep.phase);

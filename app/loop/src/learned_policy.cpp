@@ -188,7 +188,13 @@ void LearnedPolicy::look(const Observation& obs) {
   const vpHomogeneousMatrix& w_M_s = obs.w_M_c[static_cast<std::size_t>(ep.scene)];
   ++scene_frames_;
   std::vector<std::size_t> seen;
-  for (const perception::TagDetection& d : ep.detector->detect(to_grey(frame))) {
+  std::vector<perception::TagDetection> detections;
+  {
+    ScopedStage stage(obs.profile, "policy/tag detection scene");
+    detections = ep.detector->detect(to_grey(frame));
+  }
+  std::optional<ScopedStage> pose_stage(std::in_place, obs.profile, "policy/tag pose and tracks scene");
+  for (const perception::TagDetection& d : detections) {
     std::optional<std::size_t> bin;
     for (std::size_t b = 0; b < cell.bins.size(); ++b) {
       if (same_tag(d, cell.bins[b].tag)) bin = b;
@@ -229,6 +235,7 @@ void LearnedPolicy::look(const Observation& obs) {
     } catch (const std::exception&) {
     }
   }
+  pose_stage.reset();
 
   // Crops: every unsettled object seen now once per class shape, and the target.
   struct Crop {
@@ -272,7 +279,11 @@ void LearnedPolicy::look(const Observation& obs) {
   }
   if (crops.empty()) return;
   crops_ += static_cast<long>(crops.size());
-  const std::vector<cv::Mat> out = model_->net.predict(crops);
+  std::vector<cv::Mat> out;
+  {
+    ScopedStage stage(obs.profile, "policy/cnn");
+    out = model_->net.predict(crops);
+  }
   const cv::Mat& objects = out[static_cast<std::size_t>(ep.classes.object_head)];
   const cv::Mat& actions = out[static_cast<std::size_t>(ep.classes.action_head)];
   for (std::size_t i = 0; i < which.size(); ++i) {
@@ -411,7 +422,11 @@ Action LearnedPolicy::act(const Observation& obs) {
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
     const bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
-    if (wrist_seen) tags = ep.detector->detect(to_grey(obs.images[wrist]));
+    if (wrist_seen) {
+      ScopedStage stage(obs.profile, "policy/tag detection wrist");
+      tags = ep.detector->detect(to_grey(obs.images[wrist]));
+    }
+    ScopedStage servo_stage(obs.profile, "policy/servo");
     const control::SkillCommand cmd =
         ep.driver->tick(wrist_seen ? &tags : nullptr, *arm, b_M_target, b_M_bin, ep.decider->phase());
     ep.last = cmd;

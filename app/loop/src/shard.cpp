@@ -81,4 +81,8 @@ Shard shard_from_environment(const EnvLookup& env) {
   return {};
 }
 
+Shard resolve_shard(const std::string& explicit_text, const EnvLookup& env) {
+  return explicit_text.empty() ? shard_from_environment(env) : parse_shard(explicit_text);
+}
+
 }  // namespace vbc::app

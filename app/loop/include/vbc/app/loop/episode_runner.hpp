@@ -19,6 +19,7 @@
 #include <visp3/core/vpHomogeneousMatrix.h>
 
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/loop/stage_profile.hpp"
 #include "vbc/sim/arm_interface.hpp"
 
 namespace vbc::app {
@@ -55,6 +56,8 @@ struct Observation {
   /// given to every policy (as e_M_c is, through the arm).
   vpHomogeneousMatrix e_M_tcp;
   const GroundTruth* truth = nullptr;      ///< null unless the policy uses ground truth
+  /// Where the policy times its stages (ScopedStage, names "policy/<stage>"); null: not profiled.
+  StageProfile* profile = nullptr;
 };
 
 /// A policy's output at one tick.
@@ -126,6 +129,7 @@ struct EpisodeResult {
   std::string stall;  ///< what stalled, when stalled
   std::vector<Placement> placed;
   nlohmann::json policy_stats = nlohmann::json::object();  ///< Policy::episode_stats() at the end
+  StageProfile profile;  ///< with RunOptions::profile: the episode's time per stage
 };
 
 /// Options of a run.
@@ -136,6 +140,9 @@ struct RunOptions {
   /// The video gets every this many ticks (its frame rate: control_rate / video_every); a
   /// 640x480 render costs about 9 ms of CPU on llvmpipe, as much as the physics of a tick.
   int video_every = 1;
+  /// Time every stage of the loop (physics, each camera's rendering, the policy's stages,
+  /// recording) into EpisodeResult::profile.
+  bool profile = false;
 };
 
 /// Runs episodes of one scenario. Rendering happens only when the policy uses images or a

@@ -33,8 +33,14 @@ ReportMeta meta_from_json(const nlohmann::json& j);
 
 /// One episode's record (no wall time: see episode_timing).
 nlohmann::json episode_record(const EpisodeResult& r);
-/// One episode's wall time, {"seed", "wall_time_s"}, for the report's timing.
+/// One episode's wall time, {"seed", "wall_time_s"} (and its "profile" when profiled), for the
+/// report's timing.
 nlohmann::json episode_timing(const EpisodeResult& r);
+
+/// The stage profiles of episode_timing entries summed, with each stage's CPU seconds per
+/// simulated second: {"sim_time_s", "stages": {name: {cpu_s, wall_s, calls, cpu_s_per_sim_s}}};
+/// null when no entry has a profile.
+nlohmann::json profile_summary(const nlohmann::json& episode_timings, double sim_time_s);
 
 /// Adds `b` into `a`: numbers add, arrays concatenate, objects recurse; other values of `b`
 /// replace those of `a`.

@@ -42,4 +42,7 @@ EnvLookup process_environment();
 /// @throws std::invalid_argument for a malformed or inconsistent variable, naming it.
 Shard shard_from_environment(const EnvLookup& env);
 
+/// `explicit_text` ("i/N", from --shard) when not empty, else shard_from_environment(env).
+Shard resolve_shard(const std::string& explicit_text, const EnvLookup& env = process_environment());
+
 }  // namespace vbc::app
