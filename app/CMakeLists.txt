@@ -31,6 +31,16 @@ vbc_add_app_layer(io
 vbc_add_app_layer(loop
   PUBLIC_DEPS vbc::app_io
   PRIVATE_DEPS spdlog::spdlog nlohmann_json::nlohmann_json)
+# Under mpirun, rank 0 gathers the ranks' reports with MPI (optional: without it, --shard and
+# `vbc sim merge` do the same by hand).
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  target_link_libraries(vbc_app_loop PRIVATE MPI::MPI_C)
+  target_compile_definitions(vbc_app_loop PRIVATE VBC_WITH_MPI)
+else()
+  message(STATUS "MPI not found: vbc sim under mpirun will not merge at rank 0")
+endif()
+
 vbc_add_app_layer(video
   PUBLIC_DEPS vbc::app_loop
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -85,10 +85,10 @@ block_of() {
   printf '%s\n' '```text' "\$ vbc $* --help" "$text" '```'
 }
 
-# Writes to stdout the page `file` with its blocks replaced by those of `commands` (an array
+# Writes to stdout the page `file` (named `page` in messages) with its blocks replaced by those of `commands` (an array
 # name); fails naming the page when its markers do not pair up or do not match the commands.
 render_page() {
-  local file="$1" name="$2"
+  local file="$1" page="$2"
   local -n cmds="$3"
   local -a lines
   mapfile -t lines <"$file"
@@ -96,7 +96,7 @@ render_page() {
   while ((i < n)); do
     local line="${lines[i]}"
     if [[ "$line" == "$end" ]]; then
-      echo "make-cli-docs: $file:$((i + 1)): '$end' without '$begin'" >&2
+      echo "make-cli-docs: $page:$((i + 1)): '$end' without '$begin'" >&2
       return 1
     fi
     printf '%s\n' "$line"
@@ -105,13 +105,13 @@ render_page() {
     local start=$i
     while ((i < n)) && [[ "${lines[i]}" != "$end" ]]; do
       if [[ "${lines[i]}" == "$begin" ]]; then
-        echo "make-cli-docs: $file:$((i + 1)): '$begin' inside the block opened at line $start" >&2
+        echo "make-cli-docs: $page:$((i + 1)): '$begin' inside the block opened at line $start" >&2
         return 1
       fi
       i=$((i + 1))
     done
     if ((i == n)); then
-      echo "make-cli-docs: $file:$start: '$begin' without '$end'" >&2
+      echo "make-cli-docs: $page:$start: '$begin' without '$end'" >&2
       return 1
     fi
     if ((k < ${#cmds[@]})); then
@@ -126,7 +126,7 @@ render_page() {
     local list
     # shellcheck disable=SC2016  # backquotes are Markdown here
     list="$(printf '`vbc %s`, ' "${cmds[@]}")"
-    echo "make-cli-docs: $file has $k help blocks, but vbc has ${#cmds[@]} commands for it" \
+    echo "make-cli-docs: $page has $k help blocks, but vbc has ${#cmds[@]} commands for it" \
       "(${list%, }): give it one '$begin' ... '$end' pair per command, in that order" >&2
     return 1
   fi
@@ -180,7 +180,7 @@ for name in "${names[@]}"; do
       failed+=("$page")
       continue
     fi
-  elif ! render_page "$file" "$name" commands >"$new"; then
+  elif ! render_page "$file" "$page" commands >"$new"; then
     failed+=("$page")
     continue
   fi

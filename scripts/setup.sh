@@ -10,6 +10,7 @@ PACKAGES=(
   libtorch-dev libonnx-dev libprotobuf-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  libopenmpi-dev openmpi-bin
   ffmpeg time
 )
 

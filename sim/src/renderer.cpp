@@ -493,6 +493,11 @@ void Renderer::set_config(const RenderConfig& config) {
   config.validate();
   impl_->config = config;
   impl_->rng = cv::RNG(config.noise_seed);
+  // A new episode brings its own textures (the table's is drawn per seed): drop the cached
+  // ones, so memory stays flat over many episodes.
+  impl_->make_current();
+  for (auto& t : impl_->textures) glDeleteTextures(1, &t.second);
+  impl_->textures.clear();
 }
 
 std::string Renderer::gl_renderer() const {

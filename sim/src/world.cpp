@@ -20,6 +20,18 @@ using internal::to_visp;
 
 namespace {
 
+// FNV-1a over an image's size, type and bytes: a key that names the content.
+std::string content_key(const cv::Mat& image) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  };
+  const int header[3] = {image.rows, image.cols, image.type()};
+  mix(reinterpret_cast<const unsigned char*>(header), sizeof header);
+  for (int y = 0; y < image.rows; ++y) mix(image.ptr(y), image.cols * image.elemSize());
+  return std::to_string(h);
+}
+
 std::string num(double v) {
   std::ostringstream os;
   os << v;
@@ -537,7 +549,10 @@ void World::Impl::build_scene() {
     q.a = tc.size[0] / 2;
     q.b = tc.size[1] / 2;
     q.texture = tc.texture;
-    q.texture_key = "table-texture-" + std::to_string(reinterpret_cast<std::uintptr_t>(tc.texture.data));
+    // Keyed by content: a pointer key named a freed texture's successor at the same address,
+    // and the renderer's cache then drew the previous episode's table (episodes depended on
+    // what ran before them in the process).
+    q.texture_key = "table-texture-" + content_key(tc.texture);
     static_extras.push_back(q);
   }
   const auto add_tag = [&](MobilizedBodyIndex body, const Transform& B_X_T, const TagConfig& tag) {

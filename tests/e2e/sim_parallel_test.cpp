@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -88,6 +89,22 @@ TEST_P(SimParallelCli, MergeRefusesASeedTwice) {
   const auto r = run_command(vbc() + " sim merge " + (dir_ / "a.json").string() + " " + (dir_ / "a.json").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.output, HasSubstr("episode seed 5 is in two reports"));
+}
+
+// Under mpirun, each rank takes its shard from OMPI_COMM_WORLD_RANK/SIZE and rank 0 gathers
+// the parts (MPI_Gatherv) and writes the merged report: the report of one process.
+TEST_P(SimParallelCli, MpirunRankZeroWritesTheSingleProcessReport) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not installed";
+  const json one = sim("one", "--seed 5 --episodes 3 --jobs 1");
+  const fs::path out = dir_ / "mpi.json";
+  const auto r = run_command("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -n 2 " +
+                             vbc() + " sim --scenario " + (dir_ / "short.yaml").string() + " --policy " + GetParam() +
+                             " --seed 5 --episodes 3 --json " + out.string());
+  if (r.output.find("built without MPI") != std::string::npos) GTEST_SKIP() << "vbc was built without MPI";
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  const json merged = json::parse(std::ifstream(out));
+  EXPECT_EQ(merged["timing"]["parts"], 2);
+  EXPECT_EQ(without_timing(merged).dump(), without_timing(one).dump());
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, SimParallelCli, ::testing::Values("scripted", "expert"));

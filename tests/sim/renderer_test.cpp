@@ -96,6 +96,35 @@ TEST(Renderer, LightsFacesByTheirAngleToTheLight) {
   EXPECT_NEAR(r->render({box}, view).at<cv::Vec3b>(240, 320)[0], 0.2 * 255, 1.5);
 }
 
+// A texture cached under a key from an earlier episode must not be drawn in the next one:
+// set_config (called at each episode's start) drops the cache, so a quad whose key is reused
+// with new content shows the new content.
+TEST(Renderer, ANewEpisodeDrawsItsOwnTextures) {
+  RenderConfig rc;
+  rc.ambient = 1;
+  rc.diffuse = 0;
+  auto r = make_renderer(rc);
+  REQUIRE_RENDERER(r);
+  CameraView view;
+  view.cam.initPersProjWithoutDistortion(400, 400, 160, 120);
+  view.width = 320;
+  view.height = 240;
+  view.w_M_c = vpHomogeneousMatrix(0, 0, 0.5, M_PI, 0, 0);  // looking down at the quad
+  Visual quad;
+  quad.kind = Visual::Kind::kQuad;
+  quad.a = quad.b = 0.1;
+  quad.color = {1, 1, 1};
+  quad.texture_key = "table-texture-same-key";
+  quad.texture = cv::Mat(8, 8, CV_8UC3, cv::Scalar(255, 0, 0));  // red (textures are RGB)
+  const cv::Vec3b first = r->render({quad}, view).at<cv::Vec3b>(120, 160);
+  EXPECT_GT(first[2], 200);
+  r->set_config(rc);
+  quad.texture = cv::Mat(8, 8, CV_8UC3, cv::Scalar(0, 0, 255));  // blue, same key
+  const cv::Vec3b second = r->render({quad}, view).at<cv::Vec3b>(120, 160);
+  EXPECT_GT(second[0], 200);
+  EXPECT_LT(second[2], 50);
+}
+
 TEST(Renderer, NoiseIsSeededAndBadInputThrows) {
   RenderConfig rc;
   rc.noise_sigma = 5;

@@ -18,6 +18,7 @@
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/evaluation.hpp"
 #include "vbc/app/loop/evaluation_report.hpp"
+#include "vbc/app/loop/mpi_gather.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
 #include "vbc/app/loop/shard.hpp"
 
@@ -81,13 +82,27 @@ int run_sim(const SimOptions& o) {
   spec.run.video = o.video;
   spec.run.profile = o.profile;
   spec.plots = o.plots;
-  spec.jobs = o.jobs > 0 ? o.jobs : (o.video.empty() ? available_cores() : 1);
+  // mpirun starts one rank per slot: each rank is one process unless --jobs says otherwise.
+  const bool one_process = !o.video.empty() || shard.source == "mpi";
+  spec.jobs = o.jobs > 0 ? o.jobs : (one_process ? 1 : available_cores());
   if (!shard.whole()) spdlog::info("sim: shard {} ({}): {} of {} episodes", shard.str(), shard.source, spec.seeds.size(), o.episodes);
   if (spec.jobs > 1) spdlog::info("sim: {} worker processes", spec.jobs);
   const EvaluationResult run = run_evaluation(spec, terminal_progress());
   nlohmann::json timing = {{"wall_time_s", run.wall_time_s}, {"jobs", spec.jobs}, {"episodes", run.timings}};
   if (!shard.whole()) timing["shard"] = shard.str();
-  const nlohmann::json report = build_report(run.meta, run.records, timing);
+  nlohmann::json report = build_report(run.meta, run.records, timing);
+  if (shard.source == "mpi") {
+    // Under mpirun: rank 0 gathers every rank's part and writes the merged report alone.
+    const auto parts = mpi_gather_at_root(report.dump());
+    if (!parts) return kExitOk;
+    std::vector<nlohmann::json> reports;
+    std::vector<std::string> names;
+    for (std::size_t r = 0; r < parts->size(); ++r) {
+      reports.push_back(nlohmann::json::parse((*parts)[r]));
+      names.push_back("rank " + std::to_string(r));
+    }
+    report = merge_reports(reports, names);
+  }
   if (!o.json.empty()) write_json_report(report, o.json);
   if (o.json != "-") print_summary(report, std::cout);
   return report["successes"] == report["episodes"] ? kExitOk : kExitTaskFailed;
@@ -143,7 +158,8 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--shard", opts->shard,
                   "run only shard i of N (episodes k with k % N == i), e.g. 0/4; default from "
                   "SLURM_ARRAY_TASK_ID/_COUNT, JOB_COMPLETION_INDEX with VBC_SHARD_COUNT, or "
-                  "OMPI_COMM_WORLD_RANK/_SIZE; merge the shards' reports with `vbc sim merge`");
+                  "OMPI_COMM_WORLD_RANK/_SIZE (under mpirun rank 0 gathers the ranks' parts and writes "
+                  "the merged report); merge other shards' reports with `vbc sim merge`");
   cmd->footer("Exit code 0 when every episode succeeded, 3 when some failed, 1 on bad input.\n"
               "Everything in the JSON report except \"timing\" depends only on the scenario, seeds, "
               "policy and model: it is identical for any --jobs and --shard split.");
