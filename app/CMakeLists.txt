@@ -36,7 +36,8 @@ vbc_add_app_layer(loop
 find_package(MPI COMPONENTS C QUIET)
 if(MPI_C_FOUND)
   target_link_libraries(vbc_app_loop PRIVATE MPI::MPI_C)
-  target_compile_definitions(vbc_app_loop PRIVATE VBC_WITH_MPI)
+  # The C API only: without these, <mpi.h> pulls in the deprecated C++ bindings and their library.
+  target_compile_definitions(vbc_app_loop PRIVATE VBC_WITH_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 else()
   message(STATUS "MPI not found: vbc sim under mpirun will not merge at rank 0")
 endif()

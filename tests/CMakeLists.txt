@@ -55,3 +55,11 @@ endforeach()
 if(VBC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+# Docs that travel with the repo (label "docs"): every relative Markdown link resolves inside
+# the clone, and the --help blocks of docs/cli/*.md are those of the built vbc.
+add_test(NAME docs.links
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/tests/docs/links.cmake)
+add_test(NAME docs.cli_pages
+  COMMAND ${CMAKE_COMMAND} -DVBC=$<TARGET_FILE:vbc> -DROOT=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/tests/docs/cli_pages.cmake)
+set_tests_properties(docs.links docs.cli_pages PROPERTIES LABELS docs TIMEOUT 60)

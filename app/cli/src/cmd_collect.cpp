@@ -73,7 +73,8 @@ int run_collect(const CollectOptions& o) {
   spec.seeds = todo;
   spec.run.record_dir = o.out;
   spec.run.record_wrist = o.wrist;
-  spec.jobs = o.jobs > 0 ? o.jobs : available_cores();
+  // mpirun starts one rank per slot: each rank is one process unless --jobs says otherwise.
+  spec.jobs = o.jobs > 0 ? o.jobs : (shard.source == "mpi" ? 1 : available_cores());
   if (spec.jobs > 1 && todo.size() > 1) spdlog::info("collect: {} worker processes", spec.jobs);
   const EvaluationResult run = todo.empty() ? EvaluationResult{} : run_evaluation(spec, terminal_progress());
   nlohmann::json detail = nlohmann::json::array();
@@ -115,7 +116,8 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--shard", o->shard,
                   "record only shard i of N (episodes k with k % N == i), e.g. 0/4; default from the "
-                  "Slurm, Kubernetes or MPI environment; join the shards with `vbc collect merge`");
+                  "Slurm, Kubernetes or MPI environment; give each shard its own --out and join them with "
+                  "`vbc collect merge`");
   cmd->callback([o, cmd, &body] {
     if (cmd->got_subcommand("merge")) return;
     body = [o] { return run_collect(*o); };

@@ -74,7 +74,7 @@ int run_sim(const SimOptions& o) {
   for (int k = 0; k < o.episodes; ++k) {
     if (shard.owns(std::size_t(k))) spec.seeds.push_back(o.seed + std::uint64_t(k));
   }
-  if (spec.seeds.empty()) {
+  if (spec.seeds.empty() && shard.source != "mpi") {  // an MPI rank still joins the gather
     throw std::invalid_argument("--shard " + shard.str() + " of " + std::to_string(o.episodes) +
                                 " episodes holds no episode");
   }
@@ -157,8 +157,8 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
                "and \"timing\".\"profile\" in the JSON report");
   cmd->add_option("--shard", opts->shard,
                   "run only shard i of N (episodes k with k % N == i), e.g. 0/4; default from "
-                  "SLURM_ARRAY_TASK_ID/_COUNT, JOB_COMPLETION_INDEX with VBC_SHARD_COUNT, or "
-                  "OMPI_COMM_WORLD_RANK/_SIZE (under mpirun rank 0 gathers the ranks' parts and writes "
+                  "SLURM_ARRAY_TASK_ID/_COUNT, JOB_COMPLETION_INDEX with VBC_SHARD_COUNT, "
+                  "OMPI_COMM_WORLD_RANK/_SIZE or SLURM_PROCID/SLURM_NTASKS (under mpirun rank 0 gathers the ranks' parts and writes "
                   "the merged report); merge other shards' reports with `vbc sim merge`");
   cmd->footer("Exit code 0 when every episode succeeded, 3 when some failed, 1 on bad input.\n"
               "Everything in the JSON report except \"timing\" depends only on the scenario, seeds, "

@@ -12,7 +12,7 @@ namespace vbc::common {
 
 class AtomicFile {
  public:
-  /// Opens `<target>.tmp-<pid>` for writing. @throws std::runtime_error if it cannot.
+  /// Opens temporary_sibling(target) for writing. @throws std::runtime_error if it cannot.
   explicit AtomicFile(std::filesystem::path target);
   /// Removes the temporary file unless commit() succeeded.
   ~AtomicFile();
@@ -36,7 +36,7 @@ class AtomicFile {
 /// the extension, like cv::imwrite, still see it): "out.png" -> "out.tmp-<pid>.png".
 std::filesystem::path temporary_sibling(const std::filesystem::path& target);
 
-/// Renames `temp` onto `target` (same file system), creating missing parent folders of target.
+/// Renames `temp` onto `target` (same file system; target's folder must exist).
 /// @throws std::runtime_error naming both paths.
 void commit_file(const std::filesystem::path& temp, const std::filesystem::path& target);
 
