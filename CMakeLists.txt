@@ -22,6 +22,7 @@ add_subdirectory(policy)
 add_subdirectory(control)
 add_subdirectory(sim)
 add_subdirectory(app)
+include(VbcInstall)
 
 if(VBC_BUILD_TESTS)
   enable_testing()

@@ -48,13 +48,12 @@ vbc_add_app_layer(video
 vbc_add_app_layer(cli
   PUBLIC_DEPS vbc::app_video CLI11::CLI11
   PRIVATE_DEPS yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json)
-# Where the bundled assets are (scenarios, demo, default model): the defaults of the CLI and
-# of the demo model.
-foreach(layer video cli)
-  target_compile_definitions(vbc_app_${layer} PRIVATE VBC_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-endforeach()
 
 add_executable(vbc cli/src/main.cpp)
 target_link_libraries(vbc PRIVATE vbc::app_cli spdlog::spdlog vbc_warnings)
 vbc_simbody_compatible(vbc)
 set_target_properties(vbc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# vbc finds its assets at <prefix>/share/vbc/assets beside <prefix>/bin/vbc (app/io/assets.hpp):
+# in the build tree that is a link to the sources' assets.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/vbc)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/share/vbc/assets SYMBOLIC)

@@ -1,8 +1,12 @@
 # Helpers shared by the component CMakeLists.
 
 # Warnings for vbc's own code only; third-party headers come in as SYSTEM includes.
+include(GNUInstallDirs)
+
 add_library(vbc_warnings INTERFACE)
-target_compile_options(vbc_warnings INTERFACE -Wall -Wextra)
+target_compile_options(vbc_warnings INTERFACE $<BUILD_INTERFACE:-Wall -Wextra>)
+# Linked privately by the static libraries, so it travels in their export (empty once installed).
+install(TARGETS vbc_warnings EXPORT vbcTargets)
 
 # Debian's Simbody 3.7 was built without NDEBUG and StateImpl's layout depends on it:
 # any translation unit that includes Simbody must be compiled with -UNDEBUG
@@ -19,7 +23,11 @@ function(vbc_add_component name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(vbc_${name} ${ARG_SOURCES})
   add_library(vbc::${name} ALIAS vbc_${name})
-  target_include_directories(vbc_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(vbc_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vbc_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} vbc_warnings)
-  set_target_properties(vbc_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(vbc_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  # Installed with its public headers; exported as vbc::<name> (cmake/VbcInstall.cmake).
+  install(TARGETS vbc_${name} EXPORT vbcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()

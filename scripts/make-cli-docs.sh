@@ -51,7 +51,8 @@ fi
 # The help text of `vbc WORDS... --help`, as the pages show it.
 help_text() {
   local text
-  if ! text="$(cd "$root" && LC_ALL=C exec -a vbc "$bin" "$@" --help 2>&1)"; then
+  # VBC_ASSETS pins the defaults shown to the clone's assets, wherever the binary was built.
+  if ! text="$(cd "$root" && VBC_ASSETS="$root/assets" LC_ALL=C exec -a vbc "$bin" "$@" --help 2>&1)"; then
     echo "make-cli-docs: 'vbc $* --help' failed:" >&2
     printf '%s\n' "$text" >&2
     return 1

@@ -63,3 +63,10 @@ add_test(NAME docs.cli_pages
   COMMAND ${CMAKE_COMMAND} -DVBC=$<TARGET_FILE:vbc> -DROOT=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/tests/docs/cli_pages.cmake)
 set_tests_properties(docs.links docs.cli_pages PROPERTIES LABELS docs TIMEOUT 60)
+
+# cmake --install to a scratch prefix, a project outside vbc built against find_package(vbc),
+# and the installed vbc running on the assets under its prefix (label "install").
+add_test(NAME install.consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+          -DWORK=${PROJECT_BINARY_DIR}/install-test -P ${PROJECT_SOURCE_DIR}/tests/install/install_test.cmake)
+set_tests_properties(install.consumer PROPERTIES LABELS "install;integration" TIMEOUT 600 RUN_SERIAL TRUE)

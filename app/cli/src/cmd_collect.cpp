@@ -12,6 +12,7 @@
 
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/progress.hpp"
+#include "vbc/app/io/assets.hpp"
 #include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
@@ -26,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CollectOptions {
-  std::string scenario = std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml";
+  std::string scenario = asset_path("scenarios/sort3.yaml");
   int episodes = 10;
   std::uint64_t seed = 0;
   fs::path out;

@@ -14,6 +14,7 @@
 
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/progress.hpp"
+#include "vbc/app/io/assets.hpp"
 #include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/io/camera_file.hpp"
 #include "vbc/app/io/registry_file.hpp"
@@ -34,11 +35,10 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
-const std::string kAssets = VBC_ASSETS_DIR;
 
 struct RunCliOptions {
   std::string video, camera, scene;
-  std::string scenario = kAssets + "/scenarios/sort3.yaml";
+  std::string scenario = asset_path("scenarios/sort3.yaml");
   std::string model;
   bool model_given = false;
   std::string out = "out/run";
@@ -130,7 +130,7 @@ int run_demo(const RunCliOptions& o) {
   std::string model_note;
   std::optional<policy::PolicyModel> model = load_demo_model(o.model, o.model_given, scenario, match, &model_note);
   spdlog::info("run: {}", model_note);
-  const std::string model_dir = o.model.empty() ? kAssets + "/models/default" : o.model;
+  const std::string model_dir = o.model.empty() ? asset_path("models/default") : o.model;
   const fs::path out(o.out);
   fs::create_directories(out);
 
@@ -315,7 +315,7 @@ void add_run_command(CLI::App& root, CommandBody& body) {
               "simulation or the video shows nothing to imitate.");
   cmd->callback([o, model, &body] {
     o->model_given = model->count() > 0;
-    const std::string demo = kAssets + "/demo/";
+    const std::string demo = asset_path("demo") + "/";
     if (o->scene.empty()) o->scene = demo + "scene.yaml";
     if (o->replay) {
       if (o->video.empty()) o->video = demo + "wrist.mp4";

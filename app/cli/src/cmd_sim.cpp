@@ -14,6 +14,7 @@
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/progress.hpp"
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/io/assets.hpp"
 #include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/evaluation.hpp"
@@ -27,7 +28,7 @@ namespace vbc::app {
 namespace {
 
 struct SimOptions {
-  std::string scenario = std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml";
+  std::string scenario = asset_path("scenarios/sort3.yaml");
   int episodes = 1;
   std::uint64_t seed = 0;
   std::string policy = "scripted";

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "vbc/app/io/assets.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/policy/model_info.hpp"
 
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 std::optional<policy::PolicyModel> load_demo_model(const fs::path& model_dir, bool given,
                                                    const Scenario& scenario, const SceneMatch& match,
                                                    std::string* note) {
-  const fs::path dir = model_dir.empty() ? fs::path(VBC_ASSETS_DIR) / "models" / "default" : model_dir;
+  const fs::path dir = model_dir.empty() ? assets_dir() / "models" / "default" : model_dir;
   if (!given && !fs::exists(dir / "model.json")) {
     *note = "no model: the bundled default " + dir.string() +
             " is not there; object classes come from the scene file, actions are not classified";
