@@ -43,6 +43,24 @@ TEST(PhaseDecider, MovesOnWhenTheSkillIsDoneAndTheCnnAgrees) {
   EXPECT_EQ(d.fallback_transitions(), 0);
 }
 
+TEST(PhaseDecider, WithoutFallbackOnlyTheCnnMovesThePhaseOn) {
+  PhaseDeciderConfig config;
+  config.patience_s = 0.5;
+  config.fallback = false;
+  PhaseDecider d(config);
+  d.start_object();
+  const SkillCommand done = command(Phase::kApproach, SkillStatus::kPhaseDone);
+  for (int i = 0; i < 7; ++i) d.observe(vote(Phase::kApproach));
+  EXPECT_EQ(d.update(&done, false, 1.0).change, PhaseChange::kNone);
+  // Far past the patience, the skill at its goal: still approach, no fallback counted.
+  EXPECT_EQ(d.update(&done, false, 30.0).change, PhaseChange::kNone);
+  EXPECT_EQ(d.fallback_transitions(), 0);
+  for (int i = 0; i < 7; ++i) d.observe(vote(Phase::kPreGrasp));
+  const PhaseDecision next = d.update(&done, false, 30.1);
+  EXPECT_EQ(next.change, PhaseChange::kCnn);
+  EXPECT_EQ(next.phase, Phase::kPreGrasp);
+}
+
 TEST(PhaseDecider, FallsBackToTheSkillAfterThePatience) {
   PhaseDeciderConfig config;
   config.patience_s = 0.5;

@@ -106,7 +106,9 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--episodes", o->episodes, "episodes to have in the dataset (seeds S, S+1, ...)")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed of the first episode")->capture_default_str();
-  cmd->add_option("--out", o->out, "dataset folder (created, or resumed: recorded seeds are skipped)")->required();
+  // Required unless `collect merge` is given (CLI11 would demand a required option of the
+  // parent for its subcommand too): checked in the callback.
+  cmd->add_option("--out", o->out, "dataset folder (created, or resumed: recorded seeds are skipped); required");
   cmd->add_option("--policy", o->policy, "the demonstrator: expert (visual servo) or scripted (ground truth)")
       ->check(CLI::IsMember({"expert", "scripted"}))->capture_default_str();
   cmd->add_flag("--wrist", o->wrist, "also record the wrist camera (wrist.mp4 in each episode)");
@@ -121,6 +123,7 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
                   "`vbc collect merge`");
   cmd->callback([o, cmd, &body] {
     if (cmd->got_subcommand("merge")) return;
+    if (o->out.empty()) throw CLI::RequiredError("--out");
     body = [o] { return run_collect(*o); };
   });
 

@@ -37,6 +37,7 @@ struct SimOptions {
   int jobs = 0;       // 0: all cores (1 with --video)
   std::string shard;  // "i/N"; empty: from the environment, else the whole run
   bool profile = false;
+  bool no_fallback = false;
 };
 
 struct MergeOptions {
@@ -82,6 +83,7 @@ int run_sim(const SimOptions& o) {
   spec.run.record_dir = o.record;
   spec.run.video = o.video;
   spec.run.profile = o.profile;
+  spec.policy_options.no_fallback = o.no_fallback;
   spec.plots = o.plots;
   // mpirun starts one rank per slot: each rank is one process unless --jobs says otherwise.
   const bool one_process = !o.video.empty() || shard.source == "mpi";
@@ -152,6 +154,9 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
                   "worker processes running episodes in parallel (default: all cores; 1 with --video); "
                   "the report is the same for any number")
       ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--no-fallback", opts->no_fallback,
+               "learned policy: no fallback of the skill's completion after 0.5 s; only the CNN moves "
+               "the phase on (the report's learned.fallback_enabled is false)");
   cmd->add_flag("--profile", opts->profile,
                "time every stage of the loop (physics, rendering per camera, the policy's tag "
                "detection, CNN and servo, recording): a table of CPU seconds per simulated second, "

@@ -33,10 +33,18 @@ std::vector<std::string> Policy::uses() const {
   return u;
 }
 
-std::unique_ptr<Policy> make_policy(const std::string& name) {
+std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions& options) {
+  if (fs::is_directory(name)) {
+    LearnedPolicyConfig config;
+    config.decider.fallback = !options.no_fallback;
+    return std::make_unique<LearnedPolicy>(name, config);
+  }
+  if (options.no_fallback) {
+    throw std::invalid_argument("--no-fallback applies to the learned policy (--policy MODEL_DIR), not to '" +
+                                name + "'");
+  }
   if (name == "scripted") return std::make_unique<ScriptedPolicy>();
   if (name == "expert") return std::make_unique<ExpertPolicy>();
-  if (fs::is_directory(name)) return std::make_unique<LearnedPolicy>(name);
   throw std::invalid_argument("--policy = " + name +
                               ". Violated constraint: a known policy (scripted, expert) or a "
                               "model directory (model.json, model.onnx)");

@@ -49,7 +49,7 @@ using Emit = std::function<void(const json& record, const json& timing)>;
 // Runs spec.seeds[i] for every i in `mine`, in this process.
 ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, const Emit& emit) {
   const Scenario scenario = load_scenario(spec.scenario);
-  std::unique_ptr<Policy> policy = make_policy(spec.policy);
+  std::unique_ptr<Policy> policy = make_policy(spec.policy, spec.policy_options);
   if (auto* expert = dynamic_cast<ExpertPolicy*>(policy.get()); expert != nullptr && !spec.plots.empty()) {
     expert->set_plot_dir(spec.plots);
   }

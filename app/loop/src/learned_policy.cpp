@@ -163,7 +163,7 @@ nlohmann::json LearnedPolicy::episode_stats() const {
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
-  return {{"learned", {{"scene_every_ticks", config_.scene_every}}}};
+  return {{"learned", {{"scene_every_ticks", config_.scene_every}, {"fallback_enabled", config_.decider.fallback}}}};
 }
 
 nlohmann::json LearnedPolicy::stats() const {

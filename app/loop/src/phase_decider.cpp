@@ -68,7 +68,9 @@ PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holdi
   if (last->status == SkillStatus::kFailed && !reached_) return retry(holding);
   if (reached_) {
     if (cnn_past(phase_)) return advance(PhaseChange::kCnn);
-    if (t - reached_at_ >= config_.patience_s - 1e-9) return advance(PhaseChange::kFallback);
+    if (config_.fallback && t - reached_at_ >= config_.patience_s - 1e-9) {
+      return advance(PhaseChange::kFallback);
+    }
   }
   return d;
 }

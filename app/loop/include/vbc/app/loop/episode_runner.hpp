@@ -172,6 +172,10 @@ class EpisodeRunner {
 /// (learned_policy.hpp). New policies add a branch here.
 /// @throws std::invalid_argument naming the policy and the known ones; std::runtime_error for
 /// a model directory without a readable model.
-std::unique_ptr<Policy> make_policy(const std::string& name);
+/// Options of make_policy that change a policy's behaviour (and so its report).
+struct PolicyOptions {
+  bool no_fallback = false;  ///< learned policy: only the CNN moves the phase on
+};
+std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions& options = {});
 
 }  // namespace vbc::app

@@ -26,6 +26,7 @@ namespace vbc::app {
 struct EvaluationSpec {
   std::string scenario;                ///< scenario YAML file
   std::string policy = "scripted";     ///< make_policy name: scripted, expert or a model folder
+  PolicyOptions policy_options;        ///< make_policy options
   std::vector<std::uint64_t> seeds;    ///< the episodes to run, in this order
   /// With RunOptions::record_dir: episode seeds[i] is recorded as episodes/<first_index + i>
   /// (unset: the dataset's next free index at the start).

@@ -74,7 +74,7 @@ class LearnedPolicy : public Policy {
   nlohmann::json stats() const;
   /// {"learned": {...}}: the counts of stats() for the current episode alone.
   nlohmann::json episode_stats() const override;
-  /// {"learned": {"scene_every_ticks": n}}.
+  /// {"learned": {"scene_every_ticks": n, "fallback_enabled": true|false}}.
   nlohmann::json report_config() const override;
 
  private:

@@ -25,6 +25,9 @@ namespace vbc::app {
 struct PhaseDeciderConfig {
   policy::PhaseFilterConfig filter;  ///< the vote over recent classified frames
   double patience_s = 0.5;  ///< wait for the CNN this long after the skill reached its goal [s]
+  /// false: no fallback, only the CNN moves the phase on (`vbc sim --no-fallback`), so a phase
+  /// whose goal is reached waits for the CNN however long it takes.
+  bool fallback = true;
   int max_attempts = 3;     ///< tries per object; then it is given up
 
   /// @throws std::invalid_argument "PhaseDeciderConfig::<field> = <v>. Violated constraint: ..."
