@@ -102,7 +102,6 @@ struct Worker {
   pid_t pid = -1;
   int fd = -1;
   std::string buffer;
-  std::optional<std::string> error;
   bool sent_meta = false;
 };
 
@@ -211,7 +210,8 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
               meta = line.at("meta");
               w.sent_meta = true;
             } else if (line.contains("error")) {
-              w.error = line.at("error").get<std::string>();
+              // One worker failed: the run cannot be whole, stop the others now (catch below).
+              throw std::runtime_error(line.at("error").get<std::string>());
             }
           }
         }
@@ -225,7 +225,6 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
       int status = 0;
       ::waitpid(w.pid, &status, 0);
       w.pid = -1;
-      if (w.error) throw std::runtime_error(*w.error);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !w.sent_meta) {
         throw std::runtime_error("--jobs: worker " + std::to_string(j) + " died (" +
                                  (WIFSIGNALED(status) ? std::string("signal ") + strsignal(WTERMSIG(status))
