@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <iomanip>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -20,12 +18,6 @@ struct Source {
   std::uint64_t seed = 0;
   fs::path dir;
 };
-
-std::string six_digits(std::size_t i) {
-  std::ostringstream s;
-  s << std::setw(6) << std::setfill('0') << i;
-  return s.str();
-}
 
 }  // namespace
 
@@ -48,11 +40,8 @@ std::size_t merge_datasets(const std::vector<fs::path>& parts, const fs::path& o
       throw std::invalid_argument("merge: the dataset.json of '" + part.string() + "' differs from that of '" +
                                   parts.front().string() + "' (classes, cameras, fps or source)");
     }
-    if (!fs::is_directory(part / "episodes")) continue;
-    for (const auto& e : fs::directory_iterator(part / "episodes")) {
-      const std::string name = e.path().filename().string();
-      if (name.size() != 6 || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;  // temporaries
-      episodes.push_back({read_episode_info(e.path() / "episode.json").seed, e.path()});
+    for (const fs::path& dir : episode_folders(part)) {
+      episodes.push_back({read_episode_info(dir / "episode.json").seed, dir});
     }
   }
   std::sort(episodes.begin(), episodes.end(), [](const Source& a, const Source& b) { return a.seed < b.seed; });
@@ -65,8 +54,8 @@ std::size_t merge_datasets(const std::vector<fs::path>& parts, const fs::path& o
   fs::create_directories(out / "episodes");
   common::write_text_atomically(out / "dataset.json", dataset_json);
   for (std::size_t i = 0; i < episodes.size(); ++i) {
-    const fs::path target = out / "episodes" / six_digits(i);
-    const fs::path temp = out / "episodes" / (".merge-" + six_digits(i));
+    const fs::path target = out / "episodes" / episode_folder_name(int(i));
+    const fs::path temp = out / "episodes" / (".merge-" + episode_folder_name(int(i)));
     std::error_code ec;
     fs::remove_all(temp, ec);
     fs::copy(episodes[i].dir, temp, fs::copy_options::recursive, ec);

@@ -1,5 +1,7 @@
 // Reads the episode dataset of DESIGN.md into samples: one per labelled frame of scene.mp4.
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "vbc/policy/dataset.hpp"
@@ -23,6 +25,34 @@ int class_index(const std::vector<std::string>& classes, const std::string& name
 
 }  // namespace
 
+std::string episode_folder_name(int index) {
+  std::ostringstream name;
+  name << std::setw(6) << std::setfill('0') << index;
+  return name.str();
+}
+
+std::vector<fs::path> episode_folders(const fs::path& root) {
+  std::vector<fs::path> dirs;
+  const fs::path episodes = root / "episodes";
+  if (!fs::is_directory(episodes)) return dirs;
+  for (const auto& e : fs::directory_iterator(episodes)) {
+    const std::string name = e.path().filename().string();
+    // Finished episodes only: EpisodeWriter writes into a hidden temporary folder.
+    if (e.is_directory() && !name.empty() && name.size() <= 9 &&
+        std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      dirs.push_back(e.path());
+    }
+  }
+  std::sort(dirs.begin(), dirs.end());
+  return dirs;
+}
+
+int next_episode_index(const fs::path& root) {
+  int next = 0;
+  for (const fs::path& dir : episode_folders(root)) next = std::max(next, std::stoi(dir.filename().string()) + 1);
+  return next;
+}
+
 Dataset read_episode_dataset(const fs::path& root) {
   const DatasetInfo info = read_dataset_info(root);
   Dataset data;
@@ -37,16 +67,7 @@ Dataset read_episode_dataset(const fs::path& root) {
   if (!fs::is_directory(episodes)) {
     throw std::runtime_error("'" + root.string() + "': no episodes/ folder");
   }
-  std::vector<fs::path> dirs;
-  for (const auto& e : fs::directory_iterator(episodes)) {
-    const std::string name = e.path().filename().string();
-    // Finished episodes only: EpisodeWriter writes into a hidden temporary folder.
-    if (e.is_directory() && !name.empty() && name[0] != '.' &&
-        std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      dirs.push_back(e.path());
-    }
-  }
-  std::sort(dirs.begin(), dirs.end());
+  const std::vector<fs::path> dirs = episode_folders(root);
   if (dirs.empty()) throw std::runtime_error("'" + episodes.string() + "' holds no episodes");
 
   for (std::size_t g = 0; g < dirs.size(); ++g) {

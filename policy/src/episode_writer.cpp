@@ -3,8 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <iomanip>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -143,9 +141,7 @@ fs::path EpisodeWriter::finish(bool success) {
   common::write_text_atomically(d.temp / "frames.csv", d.csv);
   common::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
   if (d.index) {
-    std::ostringstream name;
-    name << std::setw(6) << std::setfill('0') << *d.index;
-    const fs::path target = d.episodes / name.str();
+    const fs::path target = d.episodes / episode_folder_name(*d.index);
     if (fs::exists(target)) {
       throw std::runtime_error("EpisodeWriter: episode '" + target.string() + "' already exists");
     }
@@ -157,14 +153,7 @@ fs::path EpisodeWriter::finish(bool success) {
   }
   // The next free index; rename fails (and we retry) if another writer took it meanwhile.
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    int next = 0;
-    for (const auto& e : fs::directory_iterator(d.episodes)) {
-      const std::string n = e.path().filename().string();
-      if (n.size() == 6 && std::all_of(n.begin(), n.end(), ::isdigit)) next = std::max(next, std::stoi(n) + 1);
-    }
-    std::ostringstream name;
-    name << std::setw(6) << std::setfill('0') << next;
-    const fs::path target = d.episodes / name.str();
+    const fs::path target = d.episodes / episode_folder_name(next_episode_index(d.episodes.parent_path()));
     std::error_code ec;
     if (fs::exists(target)) continue;
     fs::rename(d.temp, target, ec);

@@ -42,12 +42,8 @@ struct CollectOptions {
 // only whole episodes: the writer renames a finished episode into place).
 std::set<std::uint64_t> recorded_seeds(const fs::path& root) {
   std::set<std::uint64_t> seeds;
-  const fs::path episodes = root / "episodes";
-  if (!fs::is_directory(episodes)) return seeds;
-  for (const auto& e : fs::directory_iterator(episodes)) {
-    const fs::path info = e.path() / "episode.json";
-    if (!fs::is_regular_file(info)) continue;
-    seeds.insert(policy::read_episode_info(info).seed);
+  for (const fs::path& episode : policy::episode_folders(root)) {
+    seeds.insert(policy::read_episode_info(episode / "episode.json").seed);
   }
   return seeds;
 }

@@ -19,6 +19,7 @@
 
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
+#include "vbc/policy/dataset.hpp"
 
 namespace vbc::app {
 
@@ -29,17 +30,6 @@ int available_cores() {
   cpu_set_t set;
   if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
   return std::max(1u, std::thread::hardware_concurrency());
-}
-
-int next_episode_index(const fs::path& root) {
-  int next = 0;
-  const fs::path episodes = root / "episodes";
-  if (!fs::is_directory(episodes)) return 0;
-  for (const auto& e : fs::directory_iterator(episodes)) {
-    const std::string n = e.path().filename().string();
-    if (n.size() == 6 && std::all_of(n.begin(), n.end(), ::isdigit)) next = std::max(next, std::stoi(n) + 1);
-  }
-  return next;
 }
 
 namespace {
@@ -127,7 +117,7 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
   if (spec.jobs > 1 && !spec.run.video.empty()) {
     throw std::invalid_argument("--video writes one video of all episodes in order: it needs --jobs 1");
   }
-  if (!spec.run.record_dir.empty() && !spec.first_index) spec.first_index = next_episode_index(spec.run.record_dir);
+  if (!spec.run.record_dir.empty() && !spec.first_index) spec.first_index = policy::next_episode_index(spec.run.record_dir);
   const int jobs = std::min<int>(spec.jobs, std::max<std::size_t>(1, spec.seeds.size()));
   const auto wall0 = std::chrono::steady_clock::now();
   const auto bar = start_progress(progress, "sim", spec.seeds.size());

@@ -112,6 +112,14 @@ std::vector<FrameLabels> read_frames_csv(const std::filesystem::path& file);
 /// Reads an episode's `episode.json`.
 EpisodeInfo read_episode_info(const std::filesystem::path& file);
 
+/// The folder of episode `index` under `episodes/`: six digits, "000042".
+std::string episode_folder_name(int index);
+/// The finished episodes of the dataset at `root`: the all-digit folders of `episodes/`,
+/// sorted (EpisodeWriter's hidden temporaries, whole or not, are skipped); empty when none.
+std::vector<std::filesystem::path> episode_folders(const std::filesystem::path& root);
+/// One past the highest index of episode_folders(root); 0 for none.
+int next_episode_index(const std::filesystem::path& root);
+
 /// The episode dataset of DESIGN.md: one sample per labelled frame of `scene.mp4`, its ROI
 /// from frames.csv. @throws std::runtime_error for a missing or malformed file, an unknown
 /// label, or no episodes.

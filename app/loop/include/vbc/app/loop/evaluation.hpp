@@ -29,7 +29,7 @@ struct EvaluationSpec {
   PolicyOptions policy_options;        ///< make_policy options
   std::vector<std::uint64_t> seeds;    ///< the episodes to run, in this order
   /// With RunOptions::record_dir: episode seeds[i] is recorded as episodes/<first_index + i>
-  /// (unset: the dataset's next free index at the start).
+  /// (unset: policy::next_episode_index of the dataset at the start).
   std::optional<int> first_index;
   RunOptions run;                      ///< recording; a single video needs jobs == 1
   std::filesystem::path plots;         ///< expert: one servo-error PNG per episode here
@@ -50,8 +50,5 @@ int available_cores();
 /// @throws std::invalid_argument for jobs < 1 or a video with jobs > 1; std::runtime_error
 /// when a worker fails (its message) or dies.
 EvaluationResult run_evaluation(const EvaluationSpec& spec, const ProgressFactory& progress = {});
-
-/// The next free episode index of the dataset at `root` (0 for none).
-int next_episode_index(const std::filesystem::path& root);
 
 }  // namespace vbc::app
