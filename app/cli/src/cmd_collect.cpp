@@ -70,8 +70,7 @@ int run_collect(const CollectOptions& o) {
   spec.seeds = todo;
   spec.run.record_dir = o.out;
   spec.run.record_wrist = o.wrist;
-  // mpirun starts one rank per slot: each rank is one process unless --jobs says otherwise.
-  spec.jobs = o.jobs > 0 ? o.jobs : (shard.source == "mpi" ? 1 : available_cores());
+  spec.jobs = o.jobs > 0 ? o.jobs : default_jobs(shard);
   if (spec.jobs > 1 && todo.size() > 1) spdlog::info("collect: {} worker processes", spec.jobs);
   const EvaluationResult run = todo.empty() ? EvaluationResult{} : run_evaluation(spec, terminal_progress());
   nlohmann::json detail = nlohmann::json::array();

@@ -85,9 +85,7 @@ int run_sim(const SimOptions& o) {
   spec.run.profile = o.profile;
   spec.policy_options.no_fallback = o.no_fallback;
   spec.plots = o.plots;
-  // mpirun starts one rank per slot: each rank is one process unless --jobs says otherwise.
-  const bool one_process = !o.video.empty() || shard.source == "mpi";
-  spec.jobs = o.jobs > 0 ? o.jobs : (one_process ? 1 : available_cores());
+  spec.jobs = o.jobs > 0 ? o.jobs : (o.video.empty() ? default_jobs(shard) : 1);
   if (!shard.whole()) spdlog::info("sim: shard {} ({}): {} of {} episodes", shard.str(), shard.source, spec.seeds.size(), o.episodes);
   if (spec.jobs > 1) spdlog::info("sim: {} worker processes", spec.jobs);
   const EvaluationResult run = run_evaluation(spec, terminal_progress());

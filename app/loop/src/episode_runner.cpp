@@ -182,6 +182,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep, record_index);
   }
 
+  std::vector<std::string> render_stage;  // "render <camera>", built once, not per tick
+  for (const ScenarioCamera& c : sc.cameras) render_stage.push_back("render " + c.name);
   const double dt = 1.0 / sc.control_rate;
   const double t0 = world.time();
   Observation obs;
@@ -220,7 +222,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         if (!recorded && !policy.wants_image(i, tick)) continue;
         sim::CameraView view = sc.cameras[i].view;
         view.w_M_c = obs.w_M_c[i];
-        ScopedStage stage(profile, "render " + sc.cameras[i].name);
+        ScopedStage stage(profile, render_stage[i]);
         obs.images[i] = m.renderer->render(visuals, view);
       }
     }

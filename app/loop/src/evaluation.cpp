@@ -32,6 +32,8 @@ int available_cores() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+int default_jobs(const Shard& shard) { return shard.source == "mpi" ? 1 : available_cores(); }
+
 namespace {
 
 using Emit = std::function<void(const json& record, const json& timing)>;
@@ -225,11 +227,8 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
     result.meta = meta_from_json(*meta);
   }
   bar->finish();
-  auto by_seed = [](const json& a, const json& b) {
-    return a.at("seed").get<std::uint64_t>() < b.at("seed").get<std::uint64_t>();
-  };
-  std::sort(result.records.begin(), result.records.end(), by_seed);
-  std::sort(result.timings.begin(), result.timings.end(), by_seed);
+  sort_by_seed(result.records);
+  sort_by_seed(result.timings);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
 }

@@ -88,6 +88,12 @@ json profile_summary(const json& episode_timings, double sim_time_s) {
   return {{"sim_time_s", sim_time_s}, {"stages", stages}};
 }
 
+void sort_by_seed(std::vector<json>& entries) {
+  std::stable_sort(entries.begin(), entries.end(), [](const json& a, const json& b) {
+    return a.at("seed").get<std::uint64_t>() < b.at("seed").get<std::uint64_t>();
+  });
+}
+
 void add_stats(json& a, const json& b) {
   if (a.is_null()) {
     a = b;
@@ -121,9 +127,7 @@ std::vector<GraspAlignment> grasps_from_json(const json& grasps) {
 }
 
 json build_report(const ReportMeta& meta, std::vector<json> records, const json& timing) {
-  std::stable_sort(records.begin(), records.end(), [](const json& a, const json& b) {
-    return a.at("seed").get<std::uint64_t>() < b.at("seed").get<std::uint64_t>();
-  });
+  sort_by_seed(records);
   int successes = 0;
   double sim_time = 0;
   json stats = json::object();
@@ -168,7 +172,7 @@ json merge_reports(const std::vector<json>& reports, const std::vector<std::stri
   std::vector<json> records;
   std::optional<ReportMeta> meta;
   double wall = 0;
-  json episode_walls = json::array();
+  std::vector<json> episode_walls;
   std::set<std::uint64_t> seeds;
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const json& r = reports[i];
@@ -201,9 +205,7 @@ json merge_reports(const std::vector<json>& reports, const std::vector<std::stri
     wall = std::max(wall, timing.value("wall_time_s", 0.0));
     for (const json& e : timing.value("episodes", json::array())) episode_walls.push_back(e);
   }
-  std::sort(episode_walls.begin(), episode_walls.end(), [](const json& a, const json& b) {
-    return a.at("seed").get<std::uint64_t>() < b.at("seed").get<std::uint64_t>();
-  });
+  sort_by_seed(episode_walls);
   const json timing = {{"wall_time_s", wall}, {"parts", reports.size()}, {"episodes", episode_walls}};
   return build_report(*meta, std::move(records), timing);
 }

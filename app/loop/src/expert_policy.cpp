@@ -55,6 +55,11 @@ double wrap_half_turn(double a) {  // to [-pi/2, pi/2): an axis, not a direction
 
 }  // namespace
 
+nlohmann::json grasp_json(const GraspAlignment& g) {
+  return {{"seed", g.seed}, {"object", g.object}, {"horizontal_m", g.horizontal_m},
+          {"vertical_m", g.vertical_m}, {"yaw_rad", g.yaw_rad}};
+}
+
 nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps) {
   std::vector<double> h, v, y;
   nlohmann::json each = nlohmann::json::array();
@@ -62,8 +67,7 @@ nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps)
     h.push_back(g.horizontal_m);
     v.push_back(std::fabs(g.vertical_m));
     y.push_back(g.yaw_rad);
-    each.push_back({{"seed", g.seed}, {"object", g.object}, {"horizontal_m", g.horizontal_m},
-                    {"vertical_m", g.vertical_m}, {"yaw_rad", g.yaw_rad}});
+    each.push_back(grasp_json(g));
   }
   auto summary = [](std::vector<double> x) {
     const ErrorSummary s = summarize(std::move(x));
@@ -138,13 +142,13 @@ ExpertPolicy::~ExpertPolicy() {
 }
 
 nlohmann::json ExpertPolicy::episode_stats() const {
-  std::vector<GraspAlignment> mine;
+  nlohmann::json mine = nlohmann::json::array();
   if (ep_) {
     for (const GraspAlignment& g : alignments_) {
-      if (g.seed == ep_->seed) mine.push_back(g);
+      if (g.seed == ep_->seed) mine.push_back(grasp_json(g));
     }
   }
-  return {{"grasps", grasp_alignment_report(mine)["grasps"]}};
+  return {{"grasps", mine}};
 }
 
 void ExpertPolicy::flush_plot() {

@@ -1,7 +1,6 @@
 #include "vbc/app/loop/stage_profile.hpp"
 
 #include <ctime>
-#include <utility>
 
 namespace vbc::app {
 
@@ -42,8 +41,9 @@ double process_cpu_seconds() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-ScopedStage::ScopedStage(StageProfile* profile, std::string stage) : profile_(profile), stage_(std::move(stage)) {
+ScopedStage::ScopedStage(StageProfile* profile, std::string_view stage) : profile_(profile) {
   if (profile_ == nullptr) return;
+  stage_ = stage;
   cpu0_ = process_cpu_seconds();
   wall0_ = std::chrono::steady_clock::now();
 }

@@ -20,6 +20,7 @@
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/evaluation_report.hpp"
 #include "vbc/app/loop/progress.hpp"
+#include "vbc/app/loop/shard.hpp"
 
 namespace vbc::app {
 
@@ -45,6 +46,10 @@ struct EvaluationResult {
 
 /// The number of processor cores this process may use (at least 1).
 int available_cores();
+
+/// --jobs when the user gives none: all cores, but one process for an mpirun rank (mpirun
+/// already starts one rank per slot).
+int default_jobs(const Shard& shard);
 
 /// Runs the episodes. `progress` advances once per finished episode with "k/n ok".
 /// @throws std::invalid_argument for jobs < 1 or a video with jobs > 1; std::runtime_error

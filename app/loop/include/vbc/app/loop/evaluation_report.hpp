@@ -42,6 +42,9 @@ nlohmann::json episode_timing(const EpisodeResult& r);
 /// null when no entry has a profile.
 nlohmann::json profile_summary(const nlohmann::json& episode_timings, double sim_time_s);
 
+/// Sorts records (or timing entries) by their "seed", keeping equal seeds in order.
+void sort_by_seed(std::vector<nlohmann::json>& entries);
+
 /// Adds `b` into `a`: numbers add, arrays concatenate, objects recurse; other values of `b`
 /// replace those of `a`.
 void add_stats(nlohmann::json& a, const nlohmann::json& b);

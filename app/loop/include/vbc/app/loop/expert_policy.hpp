@@ -57,6 +57,9 @@ struct GraspAlignment {
   double yaw_rad = 0;       ///< pads' axis against the object's grasp axis, modulo pi [rad]
 };
 
+/// One grasp as the report lists it: {"seed", "object", "horizontal_m", "vertical_m", "yaw_rad"}.
+nlohmann::json grasp_json(const GraspAlignment& grasp);
+
 /// The distribution of grasp alignment errors (count, mean, median, p95, max of the horizontal
 /// and vertical offsets [m] and the yaw [rad]) and every grasp, for the JSON report.
 nlohmann::json grasp_alignment_report(const std::vector<GraspAlignment>& grasps);

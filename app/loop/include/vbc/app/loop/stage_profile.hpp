@@ -9,6 +9,7 @@
 #include <chrono>
 #include <map>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -37,10 +38,11 @@ class StageProfile {
 /// This process's CPU time so far [s] (all threads).
 double process_cpu_seconds();
 
-/// Times its scope into `profile` under `stage`; does nothing when `profile` is null.
+/// Times its scope into `profile` under `stage`; does nothing, and copies nothing, when
+/// `profile` is null (it sits on the loop's every tick).
 class ScopedStage {
  public:
-  ScopedStage(StageProfile* profile, std::string stage);
+  ScopedStage(StageProfile* profile, std::string_view stage);
   ~ScopedStage();
   ScopedStage(const ScopedStage&) = delete;
   ScopedStage& operator=(const ScopedStage&) = delete;
