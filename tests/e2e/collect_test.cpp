@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../support/run_command.hpp"
+#include "../support/short_scenario.hpp"
 
 namespace vbc {
 namespace {
@@ -30,11 +31,8 @@ class CollectCli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("vbc_collect_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    // sort3 cut to 1.5 simulated seconds per episode, its URDF path made absolute.
-    YAML::Node scenario = YAML::LoadFile(std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml");
-    scenario["arm"]["urdf"] = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
-    scenario["time_limit"] = 1.5;
-    std::ofstream(dir_ / "short.yaml") << YAML::Dump(scenario);
+    // sort3 cut to 1.5 simulated seconds per episode.
+    test::write_short_sort3(dir_ / "short.yaml", 1.5);
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../support/run_command.hpp"
+#include "../support/short_scenario.hpp"
 #include "vbc/app/io/registry_file.hpp"
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/io/scenario_registry.hpp"
@@ -113,13 +114,7 @@ class RunCli : public ::testing::Test {
   }
   // sort3 with a short time limit, its URDF path made absolute; `edit` may change it.
   fs::path scenario(double time_limit, const std::function<void(YAML::Node&)>& edit = {}) const {
-    YAML::Node s = YAML::LoadFile(kSort3);
-    s["arm"]["urdf"] = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
-    s["time_limit"] = time_limit;
-    if (edit) edit(s);
-    const fs::path p = dir_ / ("scenario_" + std::to_string(counter_++) + ".yaml");
-    std::ofstream(p) << YAML::Dump(s);
-    return p;
+    return test::write_short_sort3(dir_ / ("scenario_" + std::to_string(counter_++) + ".yaml"), time_limit, edit);
   }
   std::string run(const fs::path& video, const std::string& extra) const {
     return vbc() + " run --video " + video.string() + " --camera " + (kDemo / "camera.xml").string() +

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../support/run_command.hpp"
+#include "../support/short_scenario.hpp"
 
 namespace vbc {
 namespace {
@@ -31,11 +32,8 @@ class SimLearnedCli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("vbc_sim_learned_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    // sort3 cut to 3 simulated seconds, its URDF path made absolute.
-    YAML::Node scenario = YAML::LoadFile(std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml");
-    scenario["arm"]["urdf"] = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
-    scenario["time_limit"] = 3.0;
-    std::ofstream(dir_ / "short.yaml") << YAML::Dump(scenario);
+    // sort3 cut to 3 simulated seconds.
+    test::write_short_sort3(dir_ / "short.yaml", 3.0);
     auto r = run_command(vbc() + " collect --scenario " + scenario_path() +
                          " --policy scripted --seed 1000 --episodes 2 --out " + (dir_ / "data").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../support/run_command.hpp"
+#include "../support/short_scenario.hpp"
 
 namespace vbc {
 namespace {
@@ -33,10 +34,7 @@ class SimParallelCli : public ::testing::TestWithParam<const char*> {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     // sort3 cut to 3 simulated seconds: the expert is past approach, into pre_grasp.
-    YAML::Node scenario = YAML::LoadFile(std::string(VBC_ASSETS_DIR) + "/scenarios/sort3.yaml");
-    scenario["arm"]["urdf"] = std::string(VBC_ASSETS_DIR) + "/arm/vbc_arm.urdf";
-    scenario["time_limit"] = 3.0;
-    std::ofstream(dir_ / "short.yaml") << YAML::Dump(scenario);
+    test::write_short_sort3(dir_ / "short.yaml", 3.0);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
