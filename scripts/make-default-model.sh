@@ -1,37 +1,42 @@
 #!/usr/bin/env bash
 # Rebuilds the bundled default model, assets/models/default/ (model.onnx + model.json), from
-# scratch: collects demonstrations with `vbc collect` on sort3, trains the fast preset with
-# `vbc train`, checks it on separately collected held-out episodes with `vbc eval`, and copies
-# the deployable files into the assets (the checkpoint and plots stay in the work folder).
+# scratch: collects demonstrations with `vbc collect` on the training scene family
+# (assets/scenarios/family_train.yaml: 1-3 objects, colours over the hue circle but two bands,
+# distractors, moved bins and camera), trains the fast preset with `vbc train` on the
+# class-agnostic object windows the recorder labels, checks it on separately collected
+# held-out episodes with `vbc eval`, and copies the deployable files into the assets (the
+# checkpoint and plots stay in the work folder).
 #
-# Seeds: training episodes 1000.., held-out episodes 2000..; `vbc sim` evaluations use 0..99
-# (BENCHMARKS.md), so no evaluated episode was seen in training.
+# Seeds: training episodes 1000.., held-out episodes 2000..; `vbc sim` evaluations use other
+# seeds (BENCHMARKS.md), so no evaluated episode was seen in training.
 #
 # Environment (defaults in brackets):
 #   VBC_BUILD_DIR [build]        where bin/vbc is
 #   WORK [<build>/default-model] data sets, the full model directory, reports
-#   DEMONSTRATOR [scripted]      scripted (ground truth) or expert (visual servo)
-#   EPISODES [24]  TEST_EPISODES [4]  JOBS [2] parallel collectors
-#   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]
-#   HUE [0]                      hue-rotation augmentation in degrees. 180 (classes by shape,
-#                                not colour) was tried for sort3_variant: held-out object accuracy
-#                                96.5 %, but in the loop the box lost the class vote to the pen
-#                                (BENCHMARKS.md), so the bundled model keeps the colours.
-# Run it under `nice` on a shared machine; about 30 minutes on 2 cores.
+#   SCENARIO [assets/scenarios/family_train.yaml]
+#   DEMONSTRATOR [expert]        expert (visual servo, the skill the learned policy runs) or
+#                                scripted (ground-truth waypoints, faster)
+#   EPISODES [60]  TEST_EPISODES [6]  JOBS [2] parallel collectors
+#   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]  ROI_MARGIN [0] (the window has its own context)
+#   HUE [0]                      hue-rotation augmentation in degrees. Off: the family's colours
+#                                already cover the hue circle except the held-out bands, which
+#                                augmentation would reach.
+# Run it under `nice` on a shared machine; about 45 minutes on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
 vbc="$root/$build_dir/bin/vbc"
 work="${WORK:-$root/$build_dir/default-model}"
-demonstrator="${DEMONSTRATOR:-scripted}"
-episodes="${EPISODES:-24}"
-test_episodes="${TEST_EPISODES:-4}"
+demonstrator="${DEMONSTRATOR:-expert}"
+episodes="${EPISODES:-60}"
+test_episodes="${TEST_EPISODES:-6}"
+roi_margin="${ROI_MARGIN:-0}"
 jobs="${JOBS:-2}"
 epochs="${EPOCHS:-8}"
 input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
 hue="${HUE:-0}"
-scenario="$root/assets/scenarios/sort3.yaml"
+scenario="${SCENARIO:-$root/assets/scenarios/family_train.yaml}"
 dest="$root/assets/models/default"
 train_seed=1000
 test_seed=2000
@@ -63,7 +68,7 @@ collect "$work/test-data" "$test_seed" "$test_episodes"
 
 echo "training the fast preset ($epochs epochs, ${input_size}x$input_size)"
 rm -rf "$work/model"
-"$vbc" train --data "$work/train-data" --format episodes --arch fast --input-size "$input_size" \
+"$vbc" train --data "$work/train-data" --format episodes --arch fast --input-size "$input_size" --roi-margin "$roi_margin" \
   --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --hue-jitter "$hue" --out "$work/model" >"$work/train.log" 2>&1 || true
 grep -aE '^(epoch [0-9]+/[0-9]+:|trained|  validation)' "$work/train.log" || true
 [[ -f "$work/model/model.onnx" ]] || { echo "training failed: see $work/train.log" >&2; exit 1; }
@@ -73,9 +78,9 @@ grep -aE '^(epoch [0-9]+/[0-9]+:|trained|  validation)' "$work/train.log" || tru
 # Deployable files only, with where the demonstrations came from.
 mkdir -p "$dest"
 cp "$work/model/model.onnx" "$dest/model.onnx"
-jq --arg d "$demonstrator" --argjson n "$episodes" --argjson s "$train_seed" \
+jq --arg d "$demonstrator" --arg sc "$(basename "$scenario" .yaml)" --argjson n "$episodes" --argjson s "$train_seed" \
   --argjson tn "$test_episodes" --argjson ts "$test_seed" --slurpfile e "$work/eval.json" \
-  '. + {demonstrations: {scenario: "sort3", policy: $d, episodes: $n, first_seed: $s},
+  '. + {demonstrations: {scenario: $sc, policy: $d, episodes: $n, first_seed: $s},
         held_out: {episodes: $tn, first_seed: $ts,
                    accuracy: [$e[0].heads[] | {head: .name, accuracy, samples}]}}' \
   "$work/model/model.json" >"$dest/model.json"

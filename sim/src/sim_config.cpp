@@ -156,7 +156,7 @@ void SimConfig::validate() const {
     const std::string f = "objects[" + std::to_string(i) + "]";
     if (o.name.empty()) violated(f + ".name", "\"\"", "a non-empty name");
     if (!names.insert(o.name).second) violated(f + ".name", o.name, "unique among objects and bins");
-    if (o.class_name.empty()) violated(f + ".class", "\"\"", "a non-empty class");
+    if (!o.distractor && o.class_name.empty()) violated(f + ".class", "\"\"", "a non-empty class");
     const int used = o.shape == ObjectShape::kSphere ? 1 : o.shape == ObjectShape::kBox ? 3 : 2;
     for (int k = 0; k < used; ++k) {
       if (o.shape == ObjectShape::kCylinder && k == 1) continue;
@@ -166,7 +166,7 @@ void SimConfig::validate() const {
     require_positive(f + ".mass", o.mass);
     if (!(o.friction >= 0)) violated(f + ".friction", num(o.friction), "friction >= 0");
     check_color(f + ".color", o.color);
-    check_tag(f + ".tag", o.tag);
+    if (!o.distractor) check_tag(f + ".tag", o.tag);
     on_table(f + ".pose", o.w_M_o, footprint_radius(o));
     if (o.w_M_o[2][3] < half_height(o) - 0.005) {
       violated(f + ".pose.z", num(o.w_M_o[2][3]),
@@ -213,6 +213,7 @@ void SimConfig::validate() const {
     }
   }
   for (std::size_t j = 0; j < objects.size(); ++j) {
+    if (objects[j].distractor) continue;
     bool has_bin = false;
     for (const BinConfig& b : bins) {
       for (const std::string& c : b.classes) has_bin |= c == objects[j].class_name;

@@ -565,7 +565,7 @@ void World::Impl::build_scene() {
     t.half_extent = 0.5 * tag.size * tag_image_scale(tag.family);
     tags.push_back(std::move(t));
   };
-  add_tag(GroundIndex, to_simtk(tc.w_M_r) * Transform(Vec3(0, 0, 0.0006)), tc.reference_tag);
+  add_tag(GroundIndex, to_simtk(tc.w_M_r) * Transform(Vec3(0, 0, kReferenceTagLift)), tc.reference_tag);
 
   for (const ObjectConfig& o : config.objects) {
     const double hh = half_height(o);
@@ -616,7 +616,7 @@ void World::Impl::build_scene() {
     Constraint::Weld weld(matter.updMobilizedBody(tcp.body), tcp.B_X_L, free, Transform());
     weld.setDisabledByDefault(true);
     objects.push_back({free.getMobilizedBodyIndex(), weld});
-    add_tag(free.getMobilizedBodyIndex(), to_simtk(object_M_tag(o)), o.tag);
+    if (!o.distractor) add_tag(free.getMobilizedBodyIndex(), to_simtk(object_M_tag(o)), o.tag);
   }
 
   for (const BinConfig& b : config.bins) {

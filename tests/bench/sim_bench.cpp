@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/sim/renderer.hpp"
 #include "vbc/sim/world.hpp"
 

@@ -22,6 +22,7 @@
 #include "../support/short_scenario.hpp"
 #include "vbc/app/io/registry_file.hpp"
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/app/io/scenario_registry.hpp"
 #include "vbc/policy/model_info.hpp"
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/scripted_policy.hpp"
 

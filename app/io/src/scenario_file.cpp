@@ -1,14 +1,12 @@
 #include "vbc/app/io/scenario_file.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
-#include <random>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
-#include <opencv2/imgproc.hpp>
 #include <visp3/core/vpRxyzVector.h>
 #include <yaml-cpp/yaml.h>
 
@@ -178,6 +176,115 @@ ScenarioCamera camera(const Reader& r) {
   return c;
 }
 
+// A [min, max] range with min <= max, each within [lo, hi].
+std::array<double, 2> range(const Reader& r, const std::string& key, double lo, double hi) {
+  const auto v = r.numbers(key, 2);
+  if (!(v[0] <= v[1] && v[0] >= lo && v[1] <= hi)) {
+    r.fail(key, "[min, max] with " + Reader::dump(YAML::Node(lo)) + " <= min <= max <= " + Reader::dump(YAML::Node(hi)),
+           Reader::dump(r.at(key)));
+  }
+  return {v[0], v[1]};
+}
+
+ObjectDraw object_draw(const Reader& r, const sim::SimConfig& cell) {
+  r.only({"count", "region", "size_scale"});
+  ObjectDraw d;
+  d.enabled = true;
+  const auto n = range(r, "count", 1, 20);
+  d.count_min = static_cast<int>(n[0]);
+  d.count_max = static_cast<int>(n[1]);
+  if (d.count_min != n[0] || d.count_max != n[1]) r.fail("count", "two integers", Reader::dump(r.at("count")));
+  const Reader g = r.child("region");
+  g.only({"x", "y"});
+  const auto x = range(g, "x", -10, 10), y = range(g, "y", -10, 10);
+  d.region = {x[0], x[1], y[0], y[1], -M_PI, M_PI};
+  if (r.has("size_scale")) {
+    const auto k = range(r, "size_scale", 0.5, 2.0);
+    d.size_scale_min = k[0];
+    d.size_scale_max = k[1];
+  }
+  if (cell.objects.empty()) r.fail("", "object templates in `objects`", "none");
+  return d;
+}
+
+ColorDraw color_draw(const Reader& r) {
+  r.only({"hue", "saturation", "value", "palette"});
+  ColorDraw d;
+  if (r.has("palette")) {
+    if (r.has("hue") || r.has("saturation") || r.has("value")) r.fail("palette", "either a palette or hue/saturation/value", "both");
+    d.mode = ColorDraw::Mode::kPalette;
+    const YAML::Node p = r.at("palette");
+    if (!p.IsSequence() || p.size() == 0) r.fail("palette", "a non-empty list of [r, g, b]", Reader::dump(p));
+    for (const YAML::Node& e : p) {
+      std::vector<double> v;
+      try {
+        v = e.as<std::vector<double>>();
+      } catch (const YAML::Exception&) {
+      }
+      if (v.size() != 3 || std::any_of(v.begin(), v.end(), [](double x) { return !(x >= 0 && x <= 1); })) {
+        r.fail("palette", "a list of [r, g, b], each in [0, 1]", Reader::dump(e));
+      }
+      d.palette.push_back({v[0], v[1], v[2]});
+    }
+    return d;
+  }
+  d.mode = ColorDraw::Mode::kHsv;
+  const YAML::Node h = r.at("hue");
+  const bool bands = h.IsSequence() && h.size() > 0 && h[0].IsSequence();
+  for (std::size_t i = 0; i < (bands ? h.size() : 1); ++i) {
+    std::vector<double> v;
+    try {
+      v = (bands ? h[i] : h).as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+    }
+    if (v.size() != 2 || !(v[0] >= 0 && v[0] < v[1] && v[1] <= 360)) {
+      r.fail("hue", "[min, max] or a list of them, 0 <= min < max <= 360 [degrees]", Reader::dump(h));
+    }
+    d.hue_bands.push_back({v[0], v[1]});
+  }
+  if (r.has("saturation")) {
+    const auto v = range(r, "saturation", 0, 1);
+    d.saturation_min = v[0];
+    d.saturation_max = v[1];
+  }
+  if (r.has("value")) {
+    const auto v = range(r, "value", 0, 1);
+    d.value_min = v[0];
+    d.value_max = v[1];
+  }
+  return d;
+}
+
+DistractorDraw distractor_draw(const Reader& r) {
+  r.only({"count", "shapes", "size"});
+  DistractorDraw d;
+  const auto n = range(r, "count", 0, 20);
+  d.count_min = static_cast<int>(n[0]);
+  d.count_max = static_cast<int>(n[1]);
+  std::vector<std::string> names = {"box", "cylinder", "sphere"};
+  if (r.has("shapes")) {
+    try {
+      names = r.at("shapes").as<std::vector<std::string>>();
+    } catch (const YAML::Exception&) {
+      r.fail("shapes", "a list of shape names", Reader::dump(r.at("shapes")));
+    }
+  }
+  for (const std::string& s : names) {
+    try {
+      d.shapes.push_back(sim::parse_shape(s));
+    } catch (const std::invalid_argument&) {
+      r.fail("shapes", "shapes among box, cylinder, sphere, pen", s);
+    }
+  }
+  if (d.shapes.empty()) r.fail("shapes", "at least one shape", "[]");
+  if (r.has("size")) {
+    const auto s = range(r, "size", 0.005, 0.3);
+    d.size_min = s[0];
+    d.size_max = s[1];
+  }
+  return d;
+}
+
 }  // namespace
 
 int first_camera(const Scenario& s, bool on_wrist) {
@@ -313,7 +420,8 @@ Scenario load_scenario(const std::string& path) {
   }
   if (r.has("randomisation")) {
     const Reader g = r.child("randomisation");
-    g.only({"positions", "color_jitter", "lighting", "tag_ids", "table_texture", "image_noise"});
+    g.only({"positions", "color_jitter", "lighting", "tag_ids", "table_texture", "image_noise", "objects",
+            "colors", "distractors", "bins", "camera"});
     Randomisation& z = s.randomisation;
     z.positions = g.get<bool>("positions", z.positions);
     z.color_jitter = g.get<double>("color_jitter", z.color_jitter);
@@ -330,6 +438,29 @@ Scenario load_scenario(const std::string& path) {
         g.fail("tag_ids", "[min, max] with min >= 0 and at least one id per object",
                Reader::dump(g.at("tag_ids")));
       }
+    }
+    if (g.has("objects")) z.objects = object_draw(g.child("objects"), c);
+    if (z.objects.enabled && (!z.tag_ids || z.tag_id_max - z.tag_id_min + 1 < z.objects.count_max)) {
+      g.fail("tag_ids", "[min, max] with at least objects.count[1] ids (a family draws its objects' tags)",
+             g.has("tag_ids") ? Reader::dump(g.at("tag_ids")) : "missing");
+    }
+    if (g.has("colors")) z.colors = color_draw(g.child("colors"));
+    if (g.has("distractors")) z.distractors = distractor_draw(g.child("distractors"));
+    if (g.has("bins")) {
+      const Reader b = g.child("bins");
+      b.only({"shift", "turn"});
+      z.bin_shift = b.get<double>("shift", 0.0);
+      z.bin_turn = b.get<double>("turn", 0.0);
+      if (!(z.bin_shift >= 0 && z.bin_shift <= 0.2)) b.fail("shift", "0 <= shift <= 0.2 [m]", std::to_string(z.bin_shift));
+      if (!(z.bin_turn >= 0 && z.bin_turn <= M_PI)) b.fail("turn", "0 <= turn <= pi [rad]", std::to_string(z.bin_turn));
+    }
+    if (g.has("camera")) {
+      const Reader b = g.child("camera");
+      b.only({"shift", "turn"});
+      z.camera_shift = b.get<double>("shift", 0.0);
+      z.camera_turn = b.get<double>("turn", 0.0);
+      if (!(z.camera_shift >= 0 && z.camera_shift <= 0.2)) b.fail("shift", "0 <= shift <= 0.2 [m]", std::to_string(z.camera_shift));
+      if (!(z.camera_turn >= 0 && z.camera_turn <= 0.5)) b.fail("turn", "0 <= turn <= 0.5 [rad]", std::to_string(z.camera_turn));
     }
     z.table_texture = g.get<bool>("table_texture", z.table_texture);
     z.image_noise = g.get<double>("image_noise", z.image_noise);
@@ -378,78 +509,6 @@ Scenario load_scenario(const std::string& path) {
     throw std::invalid_argument("scenario '" + path + "': " + e.what());
   }
   return s;
-}
-
-sim::SimConfig sample_episode(const Scenario& s, std::uint64_t seed, sim::RenderConfig* render) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const auto uniform = [&](double a, double b) { return a + (b - a) * u01(rng); };
-  sim::SimConfig c = s.sim;
-  const Randomisation& z = s.randomisation;
-  if (z.positions) {
-    // Rejection sampling: each object in its region, clear of the ones placed before it.
-    for (int attempt = 0;; ++attempt) {
-      if (attempt == 1000) {
-        throw std::runtime_error("scenario '" + s.path + "': seed " + std::to_string(seed) +
-                                 ": no placement without overlap in 1000 draws; widen the regions");
-      }
-      for (std::size_t i = 0; i < c.objects.size(); ++i) {
-        const PlacementRegion& g = s.regions[i];
-        c.objects[i].w_M_o = sim::rest_pose(c.objects[i], uniform(g.x_min, g.x_max),
-                                            uniform(g.y_min, g.y_max),
-                                            uniform(g.yaw_min, g.yaw_max));
-      }
-      try {
-        c.validate();
-        break;
-      } catch (const std::invalid_argument&) {
-        continue;
-      }
-    }
-  }
-  for (sim::ObjectConfig& o : c.objects) {
-    for (double& ch : o.color) ch = std::clamp(ch + uniform(-z.color_jitter, z.color_jitter), 0.0, 1.0);
-  }
-  if (z.tag_ids) {
-    std::set<int> used;
-    for (sim::ObjectConfig& o : c.objects) {
-      int id = 0;
-      do {
-        id = z.tag_id_min + int(u01(rng) * (z.tag_id_max - z.tag_id_min + 1));
-      } while (!used.insert(id).second);
-      o.tag.id = std::min(id, z.tag_id_max);
-    }
-  }
-  if (z.table_texture) {
-    // Seeded wood-like noise around the table colour.
-    cv::Mat noise(256, 256, CV_32FC1);
-    cv::RNG cvrng(seed ^ 0x9e3779b97f4a7c15ULL);
-    cvrng.fill(noise, cv::RNG::NORMAL, 0, 1);
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 6, 1.5);
-    cv::normalize(noise, noise, -1, 1, cv::NORM_MINMAX);
-    cv::Mat tex(256, 256, CV_8UC3);
-    for (int y = 0; y < 256; ++y) {
-      for (int x = 0; x < 256; ++x) {
-        const double k = 1 + 0.12 * noise.at<float>(y, x);
-        cv::Vec3b& p = tex.at<cv::Vec3b>(y, x);
-        for (int ch = 0; ch < 3; ++ch) p[ch] = cv::saturate_cast<uchar>(255 * c.table.color[ch] * k);
-      }
-    }
-    c.table.texture = tex;
-  }
-  if (render) {
-    *render = s.render;
-    render->noise_sigma = z.image_noise;
-    render->noise_seed = seed;
-    if (z.lighting) {
-      const double az = uniform(-M_PI, M_PI), el = uniform(0.6, 1.3);
-      render->light_direction = {-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
-                                 -std::sin(el)};
-      render->ambient = uniform(0.3, 0.5);
-      render->diffuse = uniform(0.4, 0.65);
-    }
-  }
-  return c;
 }
 
 }  // namespace vbc::app

@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
+#include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
 #include "vbc/app/loop/learned_policy.hpp"
 #include "vbc/app/loop/object_roi.hpp"
@@ -75,6 +76,9 @@ struct EpisodeRunner::Impl {
   bool video_frames = false;
   int scene_camera = -1;
   int wrist_camera = -1;  // recorded only with options.record_wrist
+  // The scenario as a ground-truth policy is told it this episode (the drawn cell and camera
+  // poses), and the previous episode's, which a policy may still read while it is reset.
+  std::unique_ptr<Scenario> episode_scenario, previous_scenario;
 
   sim::Renderer& ensure_renderer() {
     if (!renderer) renderer = std::make_unique<sim::Renderer>(scenario.render);
@@ -147,10 +151,19 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   EpisodeResult result;
   StageProfile* profile = m.options.profile ? &result.profile : nullptr;
   const double cpu0 = process_cpu_seconds();
-  sim::RenderConfig render_config;
-  const sim::SimConfig cfg = sample_episode(sc, seed, &render_config);
+  const EpisodeScene scene = sample_scene(sc, seed);
+  const sim::SimConfig& cfg = scene.cell;
+  const sim::RenderConfig& render_config = scene.render;
   sim::World world(cfg);
-  policy.reset(sc, seed);
+  // A policy with ground truth is told the episode's cell; one without only the scenario
+  // (templates of a family, nominal camera poses), as a real robot would be.
+  m.previous_scenario = std::move(m.episode_scenario);
+  m.episode_scenario = std::make_unique<Scenario>(sc);
+  m.episode_scenario->sim = cfg;
+  m.episode_scenario->cameras = scene.cameras;
+  const bool told_truth = policy.uses_ground_truth();
+  const Scenario& told = told_truth ? *m.episode_scenario : sc;
+  policy.reset(told, seed);
 
   const bool record = !m.options.record_dir.empty();
   const bool video_open = m.video.isOpened();
@@ -161,6 +174,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   truth.w_M_b = world.w_M_b();
   truth.e_M_tcp = world.w_M_e().inverse() * world.w_M_tcp();
   for (const sim::ObjectConfig& o : cfg.objects) truth.objects.push_back({o.name, o.class_name, o, o.w_M_o});
+  // GroundTruth::objects lists the cell's objects in order, distractors included (their
+  // config says so): policies skip them, the success check ignores them.
   for (const sim::BinConfig& b : cfg.bins) truth.bins.push_back({b.name, b});
 
   std::unique_ptr<policy::EpisodeWriter> writer;
@@ -177,8 +192,10 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     policy::EpisodeInfo ep;
     ep.seed = seed;
     ep.scenario = sc.name;
-    for (const sim::ObjectConfig& o : cfg.objects) ep.objects.push_back({o.name, o.class_name});
-    ep.camera = info.cameras.front();
+    for (const sim::ObjectConfig& o : cfg.objects) {
+      if (!o.distractor) ep.objects.push_back({o.name, o.class_name});
+    }
+    ep.camera = camera_spec(scene.cameras[m.scene_camera]);  // where it was this episode
     writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep, record_index);
   }
 
@@ -188,7 +205,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   const double t0 = world.time();
   Observation obs;
   obs.arm = &world.arm();
-  obs.cameras = &sc.cameras;
+  obs.cameras = &told.cameras;
   obs.e_M_tcp = truth.e_M_tcp;
   obs.profile = profile;
   result.seed = seed;
@@ -209,7 +226,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   while (world.time() - t0 < sc.time_limit - 1e-9) {
     obs.t = world.time() - t0;
     obs.w_M_c.clear();
-    for (const ScenarioCamera& c : sc.cameras) {
+    for (const ScenarioCamera& c : told.cameras) {
       obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
     }
     obs.images.assign(sc.cameras.size(), cv::Mat());
@@ -220,8 +237,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
                               (record && int(i) == m.wrist_camera);
         if (!recorded && !policy.wants_image(i, tick)) continue;
-        sim::CameraView view = sc.cameras[i].view;
-        view.w_M_c = obs.w_M_c[i];
+        sim::CameraView view = scene.cameras[i].view;  // where the camera really is
+        if (scene.cameras[i].on_wrist) view.w_M_c = obs.w_M_c[i];
         ScopedStage stage(profile, render_stage[i]);
         obs.images[i] = m.renderer->render(visuals, view);
       }
@@ -252,11 +269,12 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         labels.action = action.phase;
         labels.target_object = action.target_object;
         for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
-          if (cfg.objects[i].name != action.target_object) continue;
+          if (cfg.objects[i].name != action.target_object || cfg.objects[i].distractor) continue;
           labels.target_class = cfg.objects[i].class_name;
-          const sim::CameraView& view = sc.cameras[m.scene_camera].view;
-          labels.roi_px = project_object_box(cfg.objects[i], view.w_M_c.inverse() * world.w_M_o(i), view.cam,
-                                             cv::Size(int(view.width), int(view.height)));
+          const sim::CameraView& view = scene.cameras[m.scene_camera].view;
+          const vpHomogeneousMatrix w_M_tag = world.w_M_o(i) * sim::object_M_tag(cfg.objects[i]);
+          labels.roi_px = project_object_window(view.w_M_c.inverse(), w_M_tag.getTranslationVector(), view.cam,
+                                                cv::Size(int(view.width), int(view.height)));
         }
         const vpColVector q = world.arm().q(), dq = world.arm().qdot();
         labels.q.assign(q.data, q.data + q.size());
@@ -295,6 +313,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   bool all = true;
   for (std::size_t i = 0; i < cfg.objects.size(); ++i) {
     const sim::ObjectConfig& o = cfg.objects[i];
+    if (o.distractor) continue;  // scenery: wherever it ends up
     const vpHomogeneousMatrix w_M_o = world.w_M_o(i);
     Placement p;
     p.object = o.name;

@@ -175,6 +175,10 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   const sim::SimConfig& cell = scenario.sim;
   if (!config_.plan.empty()) apply_plan(scenario, config_.plan, &ep->bin_of, &ep->order);
   for (std::size_t i = 0; i < cell.objects.size() && config_.plan.empty(); ++i) {
+    if (cell.objects[i].distractor) {  // scenery: not handled
+      ep->bin_of.push_back(-1);
+      continue;
+    }
     int bin = -1;
     for (std::size_t b = 0; b < cell.bins.size() && bin < 0; ++b) {
       const auto& cls = cell.bins[b].classes;
@@ -249,7 +253,9 @@ Action ExpertPolicy::act(const Observation& obs) {
       ScopedStage stage(obs.profile, "policy/tag pose scene");
       for (const perception::TagDetection& d : scene_tags) {
         double size = 0;
-        for (const auto& o : truth.objects) size = same_tag(d, o.config.tag) ? o.config.tag.size : size;
+        for (const auto& o : truth.objects) {
+          if (!o.config.distractor && same_tag(d, o.config.tag)) size = o.config.tag.size;
+        }
         for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
         if (size <= 0) continue;
         try {

@@ -30,8 +30,8 @@ vpHomogeneousMatrix object_from_tag(const sim::ObjectConfig& o, const vpHomogene
   return w_M_t * sim::object_M_tag(o).inverse();
 }
 
-bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_o) {
-  const vpHomogeneousMatrix k_M_o = b.w_M_k.inverse() * w_M_o;
+bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o) {
+  const vpHomogeneousMatrix k_M_o = w_M_k.inverse() * w_M_o;
   return std::fabs(k_M_o[0][3]) < 0.5 * b.inner_size[0] && std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1];
 }
 
@@ -81,10 +81,15 @@ struct LearnedPolicy::Episode {
   std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
   std::vector<Track> tracks;
   std::vector<std::optional<vpHomogeneousMatrix>> w_M_bin_tag;  // per bin, last seen
+  // The scene camera in the world, from the table's reference tag: the mean of the first
+  // kCameraFrames sightings (the camera is fixed, the scenario's pose only nominal).
+  std::optional<vpHomogeneousMatrix> w_M_scene;
+  vpColVector camera_sum = vpColVector(6, 0.0);
+  int camera_frames = 0;
+  std::optional<vpHomogeneousMatrix> tcp_M_tag;  // the target's tag relative to the TCP while held
   std::vector<int> started_in_bin;
   int target = -1;
   std::optional<control::SkillCommand> last;
-  std::optional<vpHomogeneousMatrix> tcp_M_o;  // the target relative to the TCP while held
   bool was_holding = false;
   bool finished = false;
   std::string waiting_for;  // why no object was chosen, logged when it changes
@@ -103,11 +108,11 @@ LearnedPolicy::~LearnedPolicy() = default;
 std::string LearnedPolicy::name() const { return "learned:" + model_dir_.string(); }
 
 std::vector<std::string> LearnedPolicy::uses() const {
-  return {"scene camera: tags, CNN object class and action phase",
+  return {"scene camera: tags, its own pose from the reference tag, CNN object class and action phase",
           "wrist camera: tags (visual servo)",
           "arm state, kinematics and gripper sensor",
-          "scenario: camera calibration, arm base pose, bins and the classes they accept, "
-          "object tag sizes, each class's shape"};
+          "scenario: camera intrinsics and nominal poses, arm base pose, reference tag place, bins and "
+          "the classes they accept, object tag sizes, each class's shape"};
 }
 
 bool LearnedPolicy::wants_image(std::size_t camera, long tick) const {
@@ -185,7 +190,6 @@ void LearnedPolicy::look(const Observation& obs) {
   const sim::SimConfig& cell = ep.scenario->sim;
   const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
   const cv::Mat& frame = obs.images[static_cast<std::size_t>(ep.scene)];
-  const vpHomogeneousMatrix& w_M_s = obs.w_M_c[static_cast<std::size_t>(ep.scene)];
   ++scene_frames_;
   std::vector<std::size_t> seen;
   std::vector<perception::TagDetection> detections;
@@ -194,6 +198,8 @@ void LearnedPolicy::look(const Observation& obs) {
     detections = ep.detector->detect(to_grey(frame));
   }
   std::optional<ScopedStage> pose_stage(std::in_place, obs.profile, "policy/tag pose and tracks scene");
+  locate_scene_camera(obs, detections);
+  const vpHomogeneousMatrix w_M_s = ep.w_M_scene ? *ep.w_M_scene : obs.w_M_c[static_cast<std::size_t>(ep.scene)];
   for (const perception::TagDetection& d : detections) {
     std::optional<std::size_t> bin;
     for (std::size_t b = 0; b < cell.bins.size(); ++b) {
@@ -237,44 +243,35 @@ void LearnedPolicy::look(const Observation& obs) {
   }
   pose_stage.reset();
 
-  // Crops: every unsettled object seen now once per class shape, and the target.
+  // Crops: one class-agnostic window per unsettled object seen now, and the target's.
   struct Crop {
     std::size_t track;
-    int cls;  // the class whose shape framed it; -1: the target's action crop
+    bool target;  // its action feeds the phase decider; else its class votes
   };
   std::vector<Crop> which;
   std::vector<cv::Mat> crops;
   const cv::Size size(frame.cols, frame.rows);
-  auto roi_of = [&](const sim::ObjectConfig& shape, const vpHomogeneousMatrix& w_M_o) {
-    return project_object_box(shape, w_M_s.inverse() * w_M_o, cam.view.cam, size);
+  const vpHomogeneousMatrix s_M_w = w_M_s.inverse();
+  auto add_crop = [&](std::size_t k, bool target, const vpHomogeneousMatrix& w_M_tag) {
+    const cv::Rect roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size);
+    if (roi.area() <= 0) return;
+    which.push_back({k, target});
+    crops.push_back(model_->net.crop(frame, roi));
   };
   for (std::size_t k : seen) {
     Track& t = ep.tracks[k];
     if (t.class_frames >= config_.class_frames || static_cast<int>(k) == ep.target) continue;
-    for (std::size_t c = 0; c < ep.classes.classes.size(); ++c) {
-      const sim::ObjectConfig& shape = ep.classes.geometry[c];
-      const cv::Rect roi = roi_of(shape, object_from_tag(shape, t.w_M_t));
-      if (roi.area() <= 0) continue;
-      which.push_back({k, static_cast<int>(c)});
-      crops.push_back(model_->net.crop(frame, roi));
-    }
+    add_crop(k, false, t.w_M_t);
     ++t.class_frames;
   }
   if (ep.target >= 0) {
-    const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
-    const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(t.cls())];
-    std::optional<vpHomogeneousMatrix> w_M_o;
-    if (t.seen_tick == ep.ticks) {
-      w_M_o = object_from_tag(shape, t.w_M_t);
-    } else if (ep.tcp_M_o && obs.arm != nullptr && obs.arm->holding()) {
-      w_M_o = ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_o;
+    const auto k = static_cast<std::size_t>(ep.target);
+    const Track& t = ep.tracks[k];
+    if (t.seen_tick != ep.ticks && ep.tcp_M_tag && obs.arm != nullptr && obs.arm->holding()) {
+      // The gripper hides the tag: it is where the grasp put it relative to the TCP.
+      add_crop(k, true, ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_tag);
     } else {
-      w_M_o = object_from_tag(shape, t.w_M_t);  // where it was last seen
-    }
-    const cv::Rect roi = roi_of(shape, *w_M_o);
-    if (roi.area() > 0) {
-      which.push_back({static_cast<std::size_t>(ep.target), -1});
-      crops.push_back(model_->net.crop(frame, roi));
+      add_crop(k, true, t.w_M_t);  // seen now, or where it was last seen
     }
   }
   if (crops.empty()) return;
@@ -288,16 +285,45 @@ void LearnedPolicy::look(const Observation& obs) {
   const cv::Mat& actions = out[static_cast<std::size_t>(ep.classes.action_head)];
   for (std::size_t i = 0; i < which.size(); ++i) {
     const int row = static_cast<int>(i);
-    if (which[i].cls >= 0) {
-      // The class that recognises itself in the crop framed by its own shape gets the vote.
-      ep.tracks[which[i].track].votes[static_cast<std::size_t>(which[i].cls)] +=
-          objects.at<float>(row, which[i].cls);
+    if (!which[i].target) {
+      std::vector<double>& votes = ep.tracks[which[i].track].votes;
+      for (std::size_t c = 0; c < votes.size(); ++c) votes[c] += objects.at<float>(row, static_cast<int>(c));
     } else {
       std::vector<float> p(static_cast<std::size_t>(actions.cols));
       for (int j = 0; j < actions.cols; ++j) p[static_cast<std::size_t>(j)] = actions.at<float>(row, j);
       ep.decider->observe(p);
     }
   }
+}
+
+// The scene camera's pose from the table's reference tag, whose place in the world the
+// scenario gives; until it is seen, the scenario's nominal camera pose is used.
+void LearnedPolicy::locate_scene_camera(const Observation& obs, const std::vector<perception::TagDetection>& detections) {
+  Episode& ep = *ep_;
+  if (ep.camera_frames >= kCameraFrames) return;
+  const sim::TableConfig& table = ep.scenario->sim.table;
+  const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
+  for (const perception::TagDetection& d : detections) {
+    if (!same_tag(d, table.reference_tag)) continue;
+    try {
+      const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, table.reference_tag.size);
+      const vpHomogeneousMatrix w_M_tag = table.w_M_r * vpHomogeneousMatrix(0, 0, sim::kReferenceTagLift, 0, 0, 0);
+      const vpPoseVector p(w_M_tag * pose.c_M_t.inverse());
+      for (unsigned i = 0; i < 6; ++i) ep.camera_sum[i] += p[i];
+      ++ep.camera_frames;
+      vpPoseVector mean;
+      for (unsigned i = 0; i < 6; ++i) mean[i] = ep.camera_sum[i] / ep.camera_frames;
+      ep.w_M_scene = vpHomogeneousMatrix(mean);
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+// A bin's centre in the world: from its tag as the scene camera last saw it, else where the
+// scenario puts it.
+vpHomogeneousMatrix LearnedPolicy::bin_pose(std::size_t b) const {
+  const sim::BinConfig& bin = ep_->scenario->sim.bins[b];
+  return ep_->w_M_bin_tag[b] ? *ep_->w_M_bin_tag[b] * sim::bin_M_tag(bin).inverse() : bin.w_M_k;
 }
 
 // The next object: settled class, not handled, not already in a bin; nearest the base first.
@@ -320,9 +346,9 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
                   " of " + std::to_string(config_.class_frames) + " frames");
     }
     const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[static_cast<std::size_t>(t.cls())], t.w_M_t);
-    if (std::any_of(cell.bins.begin(), cell.bins.end(), [&](const sim::BinConfig& b) { return inside_bin(b, w_M_o); })) {
-      continue;
-    }
+    bool in_a_bin = false;
+    for (std::size_t b = 0; b < cell.bins.size(); ++b) in_a_bin |= inside_bin(cell.bins[b], bin_pose(b), w_M_o);
+    if (in_a_bin) continue;
     const double d = std::hypot(w_M_o[0][3] - w_M_b[0][3], w_M_o[1][3] - w_M_b[1][3]);
     if (d < best_d) {
       best_d = d;
@@ -351,7 +377,7 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   ep.homing->start(obs.arm->qdot());  // at once home for the first object
   ep.target = best;
   ep.last.reset();
-  ep.tcp_M_o.reset();
+  ep.tcp_M_tag.reset();
   spdlog::debug("learned: target tag {} as '{}' (votes {:.2f}) into '{}'", t.tag.id, ep.classes.classes[c],
                 t.votes[c], cell.bins[b].name);
   return true;
@@ -417,7 +443,7 @@ Action LearnedPolicy::act(const Observation& obs) {
     const auto b = static_cast<std::size_t>(ep.classes.bin[static_cast<std::size_t>(t.cls())]);
     const sim::BinConfig& bin = ep.scenario->sim.bins[b];
     // The bin tag as last seen by the scene camera, else where the scenario puts it.
-    b_M_bin = b_M_w * (ep.w_M_bin_tag[b] ? *ep.w_M_bin_tag[b] : bin.w_M_k * sim::bin_M_tag(bin));
+    b_M_bin = b_M_w * bin_pose(b) * sim::bin_M_tag(bin);
 
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
@@ -434,12 +460,11 @@ Action LearnedPolicy::act(const Observation& obs) {
     action.gripper = cmd.gripper;
     action.phase = std::string(control::phase_name(cmd.phase));
 
-    // Where the object sits in the gripper, for its crop while the gripper hides its tag.
+    // Where the object's tag sits in the gripper, for its crop while the gripper hides it.
     const bool holding = arm->holding();
     if (holding && !ep.was_holding) {
-      const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(t.cls())];
       const vpHomogeneousMatrix w_M_tcp = ep.scenario->sim.arm.w_M_b * arm->b_M_e() * obs.e_M_tcp;
-      ep.tcp_M_o = w_M_tcp.inverse() * object_from_tag(shape, t.w_M_t);
+      ep.tcp_M_tag = w_M_tcp.inverse() * t.w_M_t;
     }
     ep.was_holding = holding;
   } catch (const std::exception& e) {

@@ -1,6 +1,7 @@
 #include "vbc/app/loop/object_roi.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <visp3/core/vpColVector.h>
@@ -8,12 +9,13 @@
 
 namespace vbc::app {
 
-cv::Rect project_object_box(const sim::ObjectConfig& object, const vpHomogeneousMatrix& c_M_o,
-                            const vpCameraParameters& cam, const cv::Size& image_size) {
-  const double r = sim::footprint_radius(object), h = sim::half_height(object);
+namespace {
+
+// The bounding rectangle of the eight corners (in the camera frame), clipped to the image.
+cv::Rect project_corners(const std::array<vpColVector, 8>& c_p, const vpCameraParameters& cam,
+                         const cv::Size& image_size) {
   double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-  for (int k = 0; k < 8; ++k) {
-    const vpColVector p = c_M_o * vpColVector({(k & 1 ? r : -r), (k & 2 ? r : -r), (k & 4 ? h : -h), 1.0});
+  for (const vpColVector& p : c_p) {
     if (p[2] <= 1e-3) return {};
     double u = 0, v = 0;
     vpMeterPixelConversion::convertPoint(cam, p[0] / p[2], p[1] / p[2], u, v);
@@ -26,6 +28,38 @@ cv::Rect project_object_box(const sim::ObjectConfig& object, const vpHomogeneous
   const cv::Rect box(cv::Point(int(std::floor(u0)), int(std::floor(v0))),
                      cv::Point(int(std::ceil(u1)), int(std::ceil(v1))));
   return box & cv::Rect(cv::Point(0, 0), image_size);
+}
+
+}  // namespace
+
+cv::Rect project_object_window(const vpHomogeneousMatrix& c_M_w, const vpTranslationVector& w_p_tag,
+                               const vpCameraParameters& cam, const cv::Size& image_size,
+                               const ObjectWindow& window) {
+  std::array<vpColVector, 8> c_p;
+  const double w = window.half_width;
+  for (int k = 0; k < 8; ++k) {
+    const vpColVector w_p({w_p_tag[0] + (k & 1 ? w : -w), w_p_tag[1] + (k & 2 ? w : -w),
+                           w_p_tag[2] + (k & 4 ? window.above : -window.below), 1.0});
+    c_p[static_cast<std::size_t>(k)] = c_M_w * w_p;
+  }
+  return project_corners(c_p, cam, image_size);
+}
+
+cv::Rect project_tag_window(const std::optional<vpHomogeneousMatrix>& c_M_w, const vpHomogeneousMatrix& c_M_tag,
+                            const vpCameraParameters& cam, const cv::Size& image_size, const ObjectWindow& window) {
+  if (!c_M_w) return project_object_window(c_M_tag, vpTranslationVector(), cam, image_size, window);
+  const vpHomogeneousMatrix w_M_tag = c_M_w->inverse() * c_M_tag;
+  return project_object_window(*c_M_w, w_M_tag.getTranslationVector(), cam, image_size, window);
+}
+
+cv::Rect project_object_box(const sim::ObjectConfig& object, const vpHomogeneousMatrix& c_M_o,
+                            const vpCameraParameters& cam, const cv::Size& image_size) {
+  const double r = sim::footprint_radius(object), h = sim::half_height(object);
+  std::array<vpColVector, 8> c_p;
+  for (int k = 0; k < 8; ++k) {
+    c_p[static_cast<std::size_t>(k)] = c_M_o * vpColVector({(k & 1 ? r : -r), (k & 2 ? r : -r), (k & 4 ? h : -h), 1.0});
+  }
+  return project_corners(c_p, cam, image_size);
 }
 
 }  // namespace vbc::app

@@ -178,7 +178,9 @@ Action ScriptedPolicy::act(const Observation& obs) {
       a.phase = "retreat";
       return a;
     }
-    if (next_object_ < obs.truth->objects.size()) {
+    const auto& objects = obs.truth->objects;
+    while (next_object_ < objects.size() && objects[next_object_].config.distractor) ++next_object_;
+    if (next_object_ < objects.size()) {
       plan_object(obs);
     } else {
       plan_home(obs);

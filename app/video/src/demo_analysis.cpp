@@ -217,7 +217,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     for (const auto& [k, c_M_o] : seen_objects) {
       ++out.objects[k].frames_seen;
       if (!model) continue;
-      const cv::Rect roi = project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
+      const cv::Rect roi = project_tag_window(c_M_w, c_M_o * tag_in_object[k], camera.cam, bgr.size());
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);

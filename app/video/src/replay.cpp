@@ -14,6 +14,7 @@
 #include "vbc/app/io/camera_file.hpp"
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/io/registry_file.hpp"
+#include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/app/loop/object_roi.hpp"
 #include "vbc/app/video/demo_model.hpp"
 #include "vbc/app/video/demo_scene.hpp"
@@ -156,8 +157,8 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       std::vector<cv::Mat> crops;
       std::vector<std::size_t> of;
       for (std::size_t n = 0; n < seen.size(); ++n) {
-        const cv::Rect roi = project_object_box(cell.objects[match.objects[seen[n].k].scenario], seen[n].c_M_o,
-                                                camera.cam, bgr.size());
+        const vpHomogeneousMatrix o_M_t = registry.items[match.objects[seen[n].k].registry].tags.front().t_M_o.inverse();
+        const cv::Rect roi = project_tag_window(estimate.c_M_w, seen[n].c_M_o * o_M_t, camera.cam, bgr.size());
         if (roi.area() <= 0) continue;
         crops.push_back(model->crop(bgr, roi));
         of.push_back(n);

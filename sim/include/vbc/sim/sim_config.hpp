@@ -50,7 +50,7 @@ struct ArmConfig {
 /// pen (length, diameter, -): a cylinder lying along x.
 enum class ObjectShape { kBox, kCylinder, kSphere, kPen };
 
-/// One free object resting on the table, with a tag on its top face.
+/// One free object resting on the table, with a tag on its top face, or a distractor.
 struct ObjectConfig {
   std::string name = "object";
   std::string class_name = "box";  ///< the class it belongs to (its bin accepts this class)
@@ -60,6 +60,9 @@ struct ObjectConfig {
   double friction = 0.6;                             ///< Coulomb coefficient on the table
   Rgb color = {0.8, 0.2, 0.2};
   TagConfig tag;
+  /// Scenery, not a task object: no tag is drawn on it, it has no class (class_name is
+  /// ignored) and no bin; the episode succeeds wherever it ends up.
+  bool distractor = false;
   /// Pose in the world. Use rest_pose() for a pose resting on the table.
   vpHomogeneousMatrix w_M_o;
 };
@@ -153,6 +156,8 @@ vpHomogeneousMatrix object_M_tag(const ObjectConfig& object);
 vpHomogeneousMatrix bin_M_tag(const BinConfig& bin);
 inline constexpr double kBinTagGap = 0.025;  ///< [m] from the wall's outer face to the tag's
                                               ///< white border
+/// The reference tag is drawn this far above the table top (over the table's texture) [m].
+inline constexpr double kReferenceTagLift = 0.0006;
 /// The pose resting on the table at (x, y) with yaw about z [rad].
 vpHomogeneousMatrix rest_pose(const ObjectConfig& object, double x, double y, double yaw);
 

@@ -5,6 +5,7 @@
 /// config structs. Unknown keys are errors naming the file, the field and its value.
 /// assets/scenarios/sort3.yaml documents every field.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,15 +28,51 @@ struct PlacementRegion {
   double yaw_min = 0, yaw_max = 0;                    ///< [rad]
 };
 
+/// A scene family's object list (randomisation.objects): the objects of an episode are drawn
+/// from the scenario's `objects`, which become templates (one or more per class).
+struct ObjectDraw {
+  bool enabled = false;
+  int count_min = 0, count_max = 0;  ///< objects per episode
+  /// Where they are placed (x, y); each keeps its template's yaw range.
+  PlacementRegion region;
+  double size_scale_min = 1.0, size_scale_max = 1.0;  ///< one factor per object, all sizes
+};
+
+/// Object (and distractor) colours drawn per episode (randomisation.colors): uniform in HSV
+/// over hue bands, or one of a palette's colours. Unset: the templates' own colours.
+struct ColorDraw {
+  enum class Mode { kOwn, kHsv, kPalette } mode = Mode::kOwn;
+  std::vector<std::array<double, 2>> hue_bands;  ///< [degrees), kHsv; drawn by band width
+  double saturation_min = 0, saturation_max = 1, value_min = 0, value_max = 1;
+  std::vector<sim::Rgb> palette;  ///< kPalette
+};
+
+/// Untagged objects that are not sorted (randomisation.distractors), placed in the objects'
+/// region.
+struct DistractorDraw {
+  int count_min = 0, count_max = 0;
+  std::vector<sim::ObjectShape> shapes;  ///< drawn uniformly
+  double size_min = 0.02, size_max = 0.05;  ///< per size dimension [m]
+};
+
 /// What changes from one episode seed to the next.
 struct Randomisation {
   bool positions = true;       ///< objects drawn in their regions (no overlap)
   double color_jitter = 0.0;   ///< +- per channel on object colours, in [0, 0.5]
   bool lighting = false;       ///< light direction and levels drawn per episode
-  bool tag_ids = false;        ///< object tag ids drawn from tag_id_range (distinct)
+  bool tag_ids = false;        ///< object tag ids drawn from [tag_id_min, tag_id_max] (distinct)
   int tag_id_min = 0, tag_id_max = 0;
   bool table_texture = false;  ///< a seeded noise texture on the table
   double image_noise = 0.0;    ///< Gaussian pixel noise std. dev. [grey levels]
+  ObjectDraw objects;          ///< a family: how many objects, which classes, where, how big
+  ColorDraw colors;
+  DistractorDraw distractors;
+  double bin_shift = 0.0;      ///< each bin moved by up to this along x and y [m]
+  double bin_turn = 0.0;       ///< ... and turned by up to this [rad]
+  /// Each fixed camera displaced by up to this along each axis [m] and turned by up to this
+  /// angle [rad] about a random axis, as a re-mounted camera would be. Policies are told the
+  /// nominal pose (the calibration); the learned one corrects it with the reference tag.
+  double camera_shift = 0.0, camera_turn = 0.0;
 };
 
 /// When an episode counts as a success.
@@ -50,7 +87,9 @@ struct SuccessCriteria {
 struct Scenario {
   std::string path;  ///< the file, for messages
   std::string name;
-  sim::SimConfig sim;                  ///< the nominal cell (object poses before randomisation)
+  /// The nominal cell (object poses before randomisation). In a scene family
+  /// (randomisation.objects) its objects are the templates the episode's objects are drawn from.
+  sim::SimConfig sim;
   std::vector<PlacementRegion> regions;  ///< per object; used when randomisation.positions
   std::vector<ScenarioCamera> cameras;   ///< at least one; the first fixed one is "the scene"
   sim::RenderConfig render;
@@ -68,11 +107,5 @@ int first_camera(const Scenario& scenario, bool on_wrist);
 /// @throws std::invalid_argument "scenario 'FILE': FIELD = VALUE. ..." for a missing file,
 /// malformed YAML, an unknown or ill-typed field, or an invalid cell (SimConfig::validate).
 Scenario load_scenario(const std::string& path);
-
-/// The cell and renderer settings of the episode with `seed`: positions, colours, tag ids,
-/// lighting, texture and noise drawn as the scenario's randomisation says (same seed, same
-/// episode). @throws std::runtime_error if no non-overlapping placement is found.
-sim::SimConfig sample_episode(const Scenario& scenario, std::uint64_t seed,
-                              sim::RenderConfig* render = nullptr);
 
 }  // namespace vbc::app

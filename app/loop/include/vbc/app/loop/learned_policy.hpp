@@ -4,21 +4,25 @@
 /// ground truth.
 ///
 /// Every `scene_every` ticks (10 Hz at sort3's 30 Hz) it looks at the scene camera: detects
-/// the AprilTags, takes each object tag's pose (the scenario's tag sizes and camera
-/// calibration), crops the image around each object as the training data was cropped (the
-/// projected bounding box of the object's shape, object_roi.hpp) and runs the CNN
-/// (policy::PolicyModel, OpenCV DNN). The object head names each object's class: until its
-/// class is settled an object is cropped once per class shape and the votes go to the class
-/// that recognises its own crop (class_frames frames); the class chooses the bin (the
-/// scenario's bins and the classes they accept) and the grasp geometry. The action head, on
-/// the crop of the object being handled, feeds PhaseDecider (the PhaseFilter's ordered vote
-/// and the skill's completion), which chooses the phase; ServoDriver runs control's
-/// PickPlaceSkill on the wrist camera, as the expert does. Objects are handled nearest to the
-/// arm base first; one already inside a bin is left there.
+/// the AprilTags, places the camera in the world with the table's reference tag (the
+/// scenario's camera pose is only nominal: a re-mounted camera moves), takes each object tag's
+/// pose and crops the image around it with one class-agnostic window (a fixed metric box
+/// around the tag, object_roi.hpp), as the training data was cropped, and runs the CNN
+/// (policy::PolicyModel, OpenCV DNN). The object head names each object's class: its
+/// probabilities are summed over class_frames frames, one crop per frame; the class chooses
+/// the bin (the scenario's bins and the classes they accept) and the grasp geometry. The
+/// action head, on the window of the object being handled (while the gripper hides its tag,
+/// the window follows the gripper), feeds PhaseDecider (the PhaseFilter's ordered vote and the
+/// skill's completion), which chooses the phase; ServoDriver runs control's PickPlaceSkill on
+/// the wrist camera, as the expert does. Objects are handled nearest to the arm base first;
+/// one already inside a bin (as its tag last showed the bin) is left there. Any tag that is
+/// neither a bin's nor the reference tag is an object, so a scene family's drawn objects and
+/// tag ids need no listing.
 ///
 /// Inputs: the scene and wrist images, the arm (joints, kinematics, gripper sensor), the tool
-/// calibration e_M_tcp, and from the scenario the cameras, the arm base pose, the bins, the
-/// object tags' family and size and each class's shape. Never the objects' poses or classes.
+/// calibration e_M_tcp, and from the scenario the cameras (nominal poses), the arm base pose,
+/// the reference tag's place, the bins, the object tags' family and size and each class's
+/// shape. Never the objects' poses, classes or number.
 
 #include <cstdint>
 #include <filesystem>
@@ -80,7 +84,10 @@ class LearnedPolicy : public Policy {
  private:
   struct Episode;
   void look(const Observation& obs);
+  void locate_scene_camera(const Observation& obs, const std::vector<perception::TagDetection>& detections);
+  vpHomogeneousMatrix bin_pose(std::size_t bin) const;
   bool choose_target(const Observation& obs);
+  static constexpr int kCameraFrames = 10;  ///< reference-tag sightings averaged for the camera pose
 
   std::filesystem::path model_dir_;
   LearnedPolicyConfig config_;
