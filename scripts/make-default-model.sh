@@ -46,20 +46,12 @@ mkdir -p "$work"
 # LibTorch's OpenMP workers spin between operations unless told otherwise (BENCHMARKS.md).
 export OMP_WAIT_POLICY=PASSIVE
 
-# Collects `count` episodes from `first` into `out`, split over $jobs collectors (the episode
-# writer lets several share one data set; recorded seeds are skipped, so a rerun resumes).
+# Collects `count` episodes from `first` into `out` with $jobs worker processes (recorded
+# seeds are skipped, so a rerun resumes).
 collect() {
-  local out=$1 first=$2 count=$3 pids=() j
-  local per=$(((count + jobs - 1) / jobs))
-  for ((j = 0; j < jobs; ++j)); do
-    local s=$((first + j * per)) n=$per
-    ((s + n > first + count)) && n=$((first + count - s))
-    ((n > 0)) || continue
-    "$vbc" collect --scenario "$scenario" --policy "$demonstrator" --seed "$s" --episodes "$n" \
-      --out "$out" --json "$work/collect_$(basename "$out")_$j.json" >"$work/collect_$(basename "$out")_$j.log" 2>&1 &
-    pids+=($!)
-  done
-  for j in "${pids[@]}"; do wait "$j"; done
+  local out=$1 first=$2 count=$3
+  "$vbc" collect --scenario "$scenario" --policy "$demonstrator" --seed "$first" --episodes "$count" \
+    --jobs "$jobs" --out "$out" --json "$work/collect_$(basename "$out").json" >"$work/collect_$(basename "$out").log" 2>&1
 }
 
 echo "collecting $episodes training and $test_episodes held-out episodes ($demonstrator)"

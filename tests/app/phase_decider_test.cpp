@@ -61,6 +61,35 @@ TEST(PhaseDecider, WithoutFallbackOnlyTheCnnMovesThePhaseOn) {
   EXPECT_EQ(next.phase, Phase::kPreGrasp);
 }
 
+TEST(PhaseDecider, OneConfidentFrameAfterTheGoalMovesThePhaseOn) {
+  PhaseDecider d;
+  d.start_object();
+  for (int i = 0; i < 7; ++i) d.observe(vote(Phase::kApproach));
+  // Before the goal is reached a frame of the next phase is no evidence.
+  d.observe(vote(Phase::kPreGrasp));
+  const SkillCommand done = command(Phase::kApproach, SkillStatus::kPhaseDone);
+  EXPECT_EQ(d.update(&done, false, 1.0).change, PhaseChange::kNone);
+  EXPECT_EQ(d.cnn_phase(), Phase::kApproach) << "the window still votes approach";
+  // After it: one frame with 60 % on the later phases (the window would need four).
+  std::vector<float> p(control::kPhaseCount, 0.0f);
+  p[static_cast<std::size_t>(Phase::kApproach)] = 0.4f;
+  p[static_cast<std::size_t>(Phase::kPreGrasp)] = 0.35f;
+  p[static_cast<std::size_t>(Phase::kDescend)] = 0.25f;
+  d.observe(p);
+  EXPECT_EQ(d.cnn_phase(), Phase::kApproach);
+  const PhaseDecision next = d.update(&done, false, 1.1);
+  EXPECT_EQ(next.change, PhaseChange::kCnn);
+  EXPECT_EQ(next.phase, Phase::kPreGrasp);
+  // A frame below the share does not: 40 % later.
+  const SkillCommand pre_done = command(Phase::kPreGrasp, SkillStatus::kPhaseDone);
+  EXPECT_EQ(d.update(&pre_done, false, 1.2).change, PhaseChange::kNone);
+  std::vector<float> q(control::kPhaseCount, 0.0f);
+  q[static_cast<std::size_t>(Phase::kPreGrasp)] = 0.6f;
+  q[static_cast<std::size_t>(Phase::kDescend)] = 0.4f;
+  d.observe(q);
+  EXPECT_EQ(d.update(&pre_done, false, 1.3).change, PhaseChange::kNone);
+}
+
 TEST(PhaseDecider, FallsBackToTheSkillAfterThePatience) {
   PhaseDeciderConfig config;
   config.patience_s = 0.5;

@@ -10,6 +10,7 @@
 #include <visp3/core/vpImageConvert.h>
 
 #include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -260,7 +261,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         if (size <= 0) continue;
         try {
           const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);
-          const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * obs.w_M_c[ep.scene] * pose.c_M_t;
+          const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * level_tag_pose(pose, obs.w_M_c[ep.scene]);
           auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) {
             return e.first.family == d.family && e.first.id == d.id;
           });

@@ -13,6 +13,7 @@
 
 #include "vbc/app/io/class_bins.hpp"
 #include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/object_roi.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
@@ -220,7 +221,7 @@ void LearnedPolicy::look(const Observation& obs) {
     }
     try {
       const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, tag.size);
-      const vpHomogeneousMatrix w_M_t = w_M_s * pose.c_M_t;
+      const vpHomogeneousMatrix w_M_t = level_tag_pose(pose, w_M_s);
       if (bin) {
         ep.w_M_bin_tag[*bin] = w_M_t;
         continue;

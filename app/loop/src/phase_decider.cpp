@@ -24,6 +24,7 @@ void PhaseDeciderConfig::validate() const {
   };
   if (!(patience_s >= 0 && std::isfinite(patience_s))) fail("patience_s", patience_s, "patience_s >= 0");
   if (max_attempts < 1) fail("max_attempts", max_attempts, "max_attempts >= 1");
+  if (!(frame_share > 0)) fail("frame_share", frame_share, "frame_share > 0");
 }
 
 PhaseDecider::PhaseDecider(PhaseDeciderConfig config)
@@ -32,12 +33,28 @@ PhaseDecider::PhaseDecider(PhaseDeciderConfig config)
 void PhaseDecider::start_object() {
   phase_ = Phase::kApproach;
   reached_ = false;
+  frame_past_ = false;
   attempts_ = 1;
   filter_.reset(index(Phase::kApproach));
 }
 
 void PhaseDecider::observe(const std::vector<float>& action_probabilities) {
   filter_.update(action_probabilities);
+  if (reached_ && later_share(action_probabilities) > config_.frame_share) frame_past_ = true;
+}
+
+// The share of a frame's probability on the phases after the current one (after retreat: the
+// next object's approach). 0 for a malformed frame.
+double PhaseDecider::later_share(const std::vector<float>& p) const {
+  if (p.size() != control::kPhaseCount) return 0;
+  double total = 0, later = 0;
+  const std::size_t i = index(phase_);
+  for (std::size_t j = 0; j < p.size(); ++j) {
+    if (!std::isfinite(p[j]) || p[j] < 0) return 0;
+    total += p[j];
+    if (i + 1 == control::kPhaseCount ? j == 0 : j > i) later += p[j];
+  }
+  return total > 0 ? later / total : 0;
 }
 
 Phase PhaseDecider::cnn_phase() const { return static_cast<Phase>(filter_.phase()); }
@@ -56,6 +73,7 @@ PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holdi
   if (!holding && phase_ == Phase::kPlace) {
     phase_ = Phase::kRelease;  // slipped out over the bin: open, then retreat
     reached_ = false;
+    frame_past_ = false;
     filter_.reset(index(phase_));
     d.phase = phase_;
     d.change = PhaseChange::kRelease;
@@ -67,7 +85,7 @@ PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holdi
   }
   if (last->status == SkillStatus::kFailed && !reached_) return retry(holding);
   if (reached_) {
-    if (cnn_past(phase_)) return advance(PhaseChange::kCnn);
+    if (cnn_past(phase_) || frame_past_) return advance(PhaseChange::kCnn);
     if (config_.fallback && t - reached_at_ >= config_.patience_s - 1e-9) {
       return advance(PhaseChange::kFallback);
     }
@@ -86,6 +104,7 @@ PhaseDecision PhaseDecider::advance(PhaseChange why) {
   }
   phase_ = *control::next_phase(phase_);
   reached_ = false;
+  frame_past_ = false;
   // A filter left behind (the fallback moved on without it) restarts where the skill is.
   if (!cnn_past(phase_) && filter_.phase() != index(phase_)) filter_.reset(index(phase_));
   d.phase = phase_;
@@ -102,6 +121,7 @@ PhaseDecision PhaseDecider::retry(bool holding) {
   }
   phase_ = holding ? Phase::kLift : Phase::kApproach;
   reached_ = false;
+  frame_past_ = false;
   filter_.reset(index(phase_));
   d.phase = phase_;
   d.restart_skill = true;

@@ -4,9 +4,13 @@
 /// (temporally filtered by policy::PhaseFilter) and the skill's own status.
 ///
 /// The skill works on one phase at a time. It moves on to the next phase when it has reached
-/// the goal of the current one (SkillStatus::kPhaseDone, latched) and the filtered CNN phase
-/// has moved past it ("cnn"); when the CNN has not moved on `patience_s` after the goal was
-/// reached, the skill's completion decides ("fallback", counted). A phase is never entered
+/// the goal of the current one (SkillStatus::kPhaseDone, latched) and the CNN has moved past
+/// it ("cnn"): the filtered phase is past it, or, once the goal is reached, one classified
+/// frame puts more than `frame_share` of its probability on the later phases (the goal gate
+/// already rules out a phase entered early, so one confident frame is evidence enough and the
+/// filter's lag of half a window no longer loses the race against the patience). When the
+/// CNN has not moved on `patience_s` after the goal was reached, the skill's completion
+/// decides ("fallback", counted). A phase is never entered
 /// before the skill reached the previous one's goal, so a CNN that runs ahead only makes the
 /// transitions immediate. Without ground truth: the gripper's holding sensor tells a drop (in
 /// lift or transport: the object is picked again from approach; in place: released), a failed
@@ -25,6 +29,9 @@ namespace vbc::app {
 struct PhaseDeciderConfig {
   policy::PhaseFilterConfig filter;  ///< the vote over recent classified frames
   double patience_s = 0.5;  ///< wait for the CNN this long after the skill reached its goal [s]
+  /// A frame classified after the goal was reached moves the phase on when its probability of
+  /// the later phases is above this, in (0, 1]; > 1 turns single-frame evidence off.
+  double frame_share = 0.5;
   /// false: no fallback, only the CNN moves the phase on (`vbc sim --no-fallback`), so a phase
   /// whose goal is reached waits for the CNN however long it takes.
   bool fallback = true;
@@ -75,11 +82,13 @@ class PhaseDecider {
   PhaseDecision advance(PhaseChange why);
   PhaseDecision retry(bool holding);
   bool cnn_past(control::Phase phase) const;
+  double later_share(const std::vector<float>& probabilities) const;
 
   PhaseDeciderConfig config_;
   policy::PhaseFilter filter_;
   control::Phase phase_ = control::Phase::kApproach;
   bool reached_ = false;
+  bool frame_past_ = false;  // a frame since the goal was reached was past the phase
   double reached_at_ = 0;
   int attempts_ = 1;
   int cnn_ = 0, fallback_ = 0;
