@@ -5,3 +5,4 @@ vbc_add_gtest(policy train LIBS vbc::policy nlohmann_json::nlohmann_json LABELS 
 vbc_add_gtest(policy cli LIBS vbc::policy nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(test_policy_cli vbc)
 vbc_add_gtest(policy phase_filter LIBS vbc::policy LABELS unit)
+vbc_add_gtest(policy palette_transfer LIBS vbc::policy LABELS unit TIMEOUT 300)

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,13 +39,15 @@ inline int uniform_int(std::mt19937_64& rng, int lo, int hi) {
   return lo + static_cast<int>(rng() % static_cast<std::uint64_t>(hi - lo + 1));
 }
 
-/// Draws shape `cls` (0 circle, 1 square, 2 triangle) of a random bright colour on `img` inside
-/// a random box of side in [min_side, max_side]; returns the box.
-inline cv::Rect draw_shape(cv::Mat& img, int cls, std::mt19937_64& rng, int min_side, int max_side) {
+/// Draws shape `cls` (0 circle, 1 square, 2 triangle) on `img` inside a random box of side in
+/// [min_side, max_side], of `colour` (BGR) or, by default, a random bright one; returns the box.
+inline cv::Rect draw_shape(cv::Mat& img, int cls, std::mt19937_64& rng, int min_side, int max_side,
+                           std::optional<cv::Scalar> fixed_colour = std::nullopt) {
   const int side = uniform_int(rng, min_side, max_side);
   const int x = uniform_int(rng, 0, img.cols - side);
   const int y = uniform_int(rng, 0, img.rows - side);
-  const cv::Scalar colour(uniform_int(rng, 60, 255), uniform_int(rng, 60, 255), uniform_int(rng, 60, 255));
+  cv::Scalar colour(uniform_int(rng, 60, 255), uniform_int(rng, 60, 255), uniform_int(rng, 60, 255));
+  if (fixed_colour) colour = *fixed_colour;
   const cv::Rect box(x, y, side, side);
   if (cls == 0) {
     cv::circle(img, {x + side / 2, y + side / 2}, side / 2, colour, cv::FILLED, cv::LINE_AA);
@@ -76,6 +79,45 @@ inline void write_shape_folder(const std::filesystem::path& root, int per_class,
     for (int i = 0; i < per_class; ++i) {
       cv::Mat img = background(size, size, rng);
       draw_shape(img, static_cast<int>(c), rng, size / 3, size - 2);
+      cv::imwrite((root / kShapeClasses[c] / (std::to_string(i) + ".png")).string(), img);
+    }
+  }
+}
+
+/// A hue band [lo, hi) in degrees.
+struct HueBand {
+  double lo, hi;
+};
+
+/// A colour (BGR, 0-255) with its hue drawn uniformly from `bands` (by width), saturation in
+/// [0.4, 1] and value in [0.5, 1], converted by OpenCV.
+inline cv::Scalar colour_in(const std::vector<HueBand>& bands, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double total = 0;
+  for (const HueBand& b : bands) total += b.hi - b.lo;
+  double h = u(rng) * total;
+  for (const HueBand& b : bands) {
+    if (h < b.hi - b.lo) {
+      h += b.lo;
+      break;
+    }
+    h -= b.hi - b.lo;
+  }
+  cv::Mat3f hsv(1, 1, cv::Vec3f(float(h), float(0.4 + 0.6 * u(rng)), float(0.5 + 0.5 * u(rng))));
+  cv::Mat3f bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  return cv::Scalar(255 * bgr(0, 0)[0], 255 * bgr(0, 0)[1], 255 * bgr(0, 0)[2]);
+}
+
+/// write_shape_folder with every shape's colour drawn from the hue `bands`.
+inline void write_shape_folder_in_hues(const std::filesystem::path& root, int per_class, int size,
+                                       std::uint64_t seed, const std::vector<HueBand>& bands) {
+  std::mt19937_64 rng(seed);
+  for (std::size_t c = 0; c < kShapeClasses.size(); ++c) {
+    std::filesystem::create_directories(root / kShapeClasses[c]);
+    for (int i = 0; i < per_class; ++i) {
+      cv::Mat img = background(size, size, rng);
+      draw_shape(img, static_cast<int>(c), rng, size / 3, size - 2, colour_in(bands, rng));
       cv::imwrite((root / kShapeClasses[c] / (std::to_string(i) + ".png")).string(), img);
     }
   }
