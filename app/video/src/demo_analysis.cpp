@@ -85,6 +85,10 @@ void DemoAnalysisConfig::validate() const {
     throw std::invalid_argument("DemoAnalysisConfig::start_frames = " + std::to_string(start_frames) +
                                 ". Violated constraint: start_frames >= 1");
   }
+  if (!(hidden_window_s >= 0)) {
+    throw std::invalid_argument("DemoAnalysisConfig::hidden_window_s = " + std::to_string(hidden_window_s) +
+                                ". Violated constraint: hidden_window_s >= 0");
+  }
   if (!(quad_decimate >= 1)) {
     throw std::invalid_argument("DemoAnalysisConfig::quad_decimate = " + std::to_string(quad_decimate) +
                                 ". Violated constraint: quad_decimate >= 1");
@@ -167,6 +171,8 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   if (!annotated.empty()) writer = std::make_unique<AnnotationWriter>(annotated, false, out.fps);
   std::set<std::string> unknown;
   std::optional<vpHomogeneousMatrix> c_M_w;
+  // Per object: where its tag was last seen (c_M_t) and when.
+  std::vector<std::optional<std::pair<double, vpHomogeneousMatrix>>> last_tag(match.objects.size());
   const auto bar = start_progress(progress, "perceive", frames.total());
   cv::Mat bgr;
   std::string source;
@@ -196,6 +202,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     // Objects and bins in the world; crops for the model.
     std::vector<cv::Mat> crops;
     std::vector<std::size_t> crop_of;
+    std::vector<bool> crop_shows_tag;
     std::vector<std::pair<std::size_t, vpHomogeneousMatrix>> seen_objects;  // (k, c_M_o)
     for (const vp::ItemEstimate& item : estimate.items) {
       const auto it = slot.find(item.name);
@@ -214,13 +221,25 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
         first_objects[k].push_back(on_table(*c_M_w, item.c_M_o, tag_in_object[k], o.track.rest_z));
       }
     }
+    std::vector<bool> seen_now(match.objects.size(), false);
     for (const auto& [k, c_M_o] : seen_objects) {
       ++out.objects[k].frames_seen;
+      seen_now[k] = true;
+      last_tag[k] = {t, c_M_o * tag_in_object[k]};
       if (!model) continue;
-      const cv::Rect roi = project_tag_window(c_M_w, c_M_o * tag_in_object[k], camera.cam, bgr.size());
+      const cv::Rect roi = project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
+      crop_shows_tag.push_back(true);
+    }
+    for (std::size_t k = 0; model && k < match.objects.size(); ++k) {
+      if (seen_now[k] || !last_tag[k] || t - last_tag[k]->first > config.hidden_window_s) continue;
+      const cv::Rect roi = project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
+      if (roi.area() <= 0) continue;
+      crops.push_back(model->crop(bgr, roi));
+      crop_of.push_back(k);
+      crop_shows_tag.push_back(false);
     }
     std::vector<std::string> labels(match.objects.size());
     if (!crops.empty()) {
@@ -231,11 +250,15 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
         DemoObject& o = out.objects[crop_of[n]];
         int best = 0;
         for (int c = 0; c < obj.cols; ++c) {
-          o.class_score[std::size_t(c)] += obj.at<float>(int(n), c);
           if (obj.at<float>(int(n), c) > obj.at<float>(int(n), best)) best = c;
         }
-        ++o.class_votes[std::size_t(best)];
-        ++classified[crop_of[n]];
+        if (crop_shows_tag[n]) {  // the class from frames that show the object itself
+          for (int c = 0; c < obj.cols; ++c) o.class_score[std::size_t(c)] += obj.at<float>(int(n), c);
+          ++o.class_votes[std::size_t(best)];
+          ++classified[crop_of[n]];
+        } else {
+          best = static_cast<int>(std::max_element(o.class_score.begin(), o.class_score.end()) - o.class_score.begin());
+        }
         std::vector<float> p(act.ptr<float>(int(n)), act.ptr<float>(int(n)) + act.cols);
         const std::size_t phase = filters[crop_of[n]].update(p);
         if (phase < o.phase_first_s.size() && o.phase_first_s[phase] < 0) o.phase_first_s[phase] = t;
@@ -265,6 +288,12 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
         }
         draw_label(img, text, cv::Point(int(p.x) + 8, int(p.y) + 8),
                    it->second.first ? cv::Scalar(255, 255, 0) : cv::Scalar(255, 255, 255), thick);
+      }
+      for (std::size_t k = 0; k < match.objects.size(); ++k) {  // hidden: where last seen
+        if (seen_now[k] || labels[k].empty() || (*last_tag[k]).second[2][3] <= 0) continue;
+        const auto p = project_point(camera.cam, last_tag[k]->second, 0, 0, 0);
+        draw_label(img, out.objects[k].name + " (hidden): " + labels[k], cv::Point(int(p.x) + 8, int(p.y) + 8),
+                   cv::Scalar(200, 200, 255), thick);
       }
       char banner[96];
       std::snprintf(banner, sizeof banner, "frame %d  t %.2f s  %s", frame, t,

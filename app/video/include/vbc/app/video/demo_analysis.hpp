@@ -33,6 +33,10 @@ struct DemoAnalysisConfig {
   int start_frames = 10;
   double quad_decimate = 1.0;  ///< tag detector quad decimation (>= 1)
   int threads = 1;             ///< tag detector threads
+  /// While an object's tag is hidden (the gripper over it), the action head keeps looking at
+  /// the window where the tag was last seen, for up to this long [s] (>= 0): the grasp and
+  /// the lift happen there. Its class vote counts only frames that show the tag.
+  double hidden_window_s = 3.0;
   /// @throws std::invalid_argument naming the field.
   void validate() const;
 };
