@@ -78,6 +78,15 @@ int head_index(const policy::ModelInfo& info, const std::string& name) {
   return -1;
 }
 
+// The class is voted while the object rests where it started, as the demonstrations the model
+// learned from show it before it is handled (in a bin, among its walls, it looks otherwise).
+bool at_start(const ObjectTrack& track, int frame) {
+  if (track.points.empty() || track.points.back().frame != frame) return true;  // no world pose
+  const auto& a = track.points.front();
+  const auto& b = track.points.back();
+  return std::hypot(b.x - a.x, b.y - a.y) < 0.015;
+}
+
 }  // namespace
 
 void DemoAnalysisConfig::validate() const {
@@ -202,7 +211,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     // Objects and bins in the world; crops for the model.
     std::vector<cv::Mat> crops;
     std::vector<std::size_t> crop_of;
-    std::vector<bool> crop_shows_tag;
+    std::vector<bool> crop_shows_tag;  // and the object where it started: its class votes
     std::vector<std::pair<std::size_t, vpHomogeneousMatrix>> seen_objects;  // (k, c_M_o)
     for (const vp::ItemEstimate& item : estimate.items) {
       const auto it = slot.find(item.name);
@@ -231,7 +240,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
-      crop_shows_tag.push_back(true);
+      crop_shows_tag.push_back(at_start(out.objects[k].track, frame));
     }
     for (std::size_t k = 0; model && k < match.objects.size(); ++k) {
       if (seen_now[k] || !last_tag[k] || t - last_tag[k]->first > config.hidden_window_s) continue;
@@ -252,7 +261,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
         for (int c = 0; c < obj.cols; ++c) {
           if (obj.at<float>(int(n), c) > obj.at<float>(int(n), best)) best = c;
         }
-        if (crop_shows_tag[n]) {  // the class from frames that show the object itself
+        if (crop_shows_tag[n]) {  // the class from frames that show the object where it started
           for (int c = 0; c < obj.cols; ++c) o.class_score[std::size_t(c)] += obj.at<float>(int(n), c);
           ++o.class_votes[std::size_t(best)];
           ++classified[crop_of[n]];
