@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Rebuilds the bundled default model, assets/models/default/ (model.onnx + model.json), from
-# scratch: collects demonstrations with `vbc collect` on the training scene family
+# Rebuilds the bundled window model, assets/models/family/ (model.onnx + model.json), from
+# scratch (DEST=assets/models/default to replace the default one; the default, an object_box
+# model of scripted sort3 demonstrations, was made by this script at commit 3d3b916, before
+# the recorder framed class-agnostic windows): collects demonstrations with `vbc collect` on the training scene family
 # (assets/scenarios/family_train.yaml: 1-3 objects, colours over the hue circle but two bands,
 # distractors, moved bins and camera), trains the fast preset with `vbc train` on the
 # class-agnostic object windows the recorder labels, checks it on separately collected
@@ -37,7 +39,7 @@ input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
 hue="${HUE:-0}"
 scenario="${SCENARIO:-$root/assets/scenarios/family_train.yaml}"
-dest="$root/assets/models/default"
+dest="${DEST:-$root/assets/models/family}"
 train_seed=1000
 test_seed=2000
 

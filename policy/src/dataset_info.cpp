@@ -79,6 +79,10 @@ DatasetInfo read_dataset_info(const fs::path& root) {
   if (!(info.fps > 0.0)) throw std::runtime_error("'" + file.string() + "': fps must be > 0");
   for (const auto& c : j.value("cameras", json::array())) info.cameras.push_back(camera_from_json(c, file));
   info.source = j.value("source", std::string{});
+  info.roi = j.value("roi", std::string("object_box"));
+  if (info.roi != "object_box" && info.roi != "object_window") {
+    throw std::runtime_error("'" + file.string() + "': roi must be \"object_box\" or \"object_window\", not \"" + info.roi + "\"");
+  }
   return info;
 }
 
@@ -91,6 +95,7 @@ void write_dataset_info(const fs::path& root, const DatasetInfo& info) {
   j["cameras"] = json::array();
   for (const auto& c : info.cameras) j["cameras"].push_back(camera_to_json(c));
   j["source"] = info.source;
+  j["roi"] = info.roi;
   fs::create_directories(root);
   common::write_text_atomically(root / "dataset.json", j.dump(2) + "\n");
 }

@@ -78,6 +78,10 @@ EpisodeWriter::EpisodeWriter(const fs::path& root, const DatasetInfo& info, Epis
       throw std::runtime_error("'" + root.string() + "' already holds a dataset with other " +
                                "class names; write to a new folder");
     }
+    if (existing.roi != info.roi) {
+      throw std::runtime_error("'" + root.string() + "' already holds a dataset whose frames frame " + existing.roi +
+                               ", not " + info.roi + "; write to a new folder");
+    }
   } else {
     write_dataset_info(root, info);
   }

@@ -29,6 +29,8 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
     info.arch = parse_arch(j.at("arch").get<std::string>());
     info.input_size = j.at("input_size").get<int>();
     info.roi_margin = j.at("roi_margin").get<double>();
+    info.roi = j.value("roi", std::string("object_box"));
+    if (info.roi != "object_box" && info.roi != "object_window") throw std::runtime_error("roi must be object_box or object_window");
     const auto& n = j.at("normalisation");
     info.norm.mean = n.at("mean").get<std::array<float, 3>>();
     info.norm.std = n.at("std").get<std::array<float, 3>>();
@@ -62,6 +64,7 @@ std::string model_info_json(const ModelInfo& info) {
   j["input"] = {{"layout", "NCHW"}, {"channels", "RGB"}, {"scale", "x / 255"},
                 {"crop", "square around the ROI, side = max(w, h) * (1 + 2 roi_margin)"}};
   j["roi_margin"] = info.roi_margin;
+  j["roi"] = info.roi;
   j["normalisation"] = {{"mean", info.norm.mean}, {"std", info.norm.std}};
   j["heads"] = json::array();
   for (const auto& h : info.heads) j["heads"].push_back({{"name", h.name}, {"classes", h.classes}, {"output", h.name}});

@@ -297,6 +297,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   info.arch = cfg.arch;
   info.input_size = size;
   info.roi_margin = cfg.roi_margin;
+  info.roi = data.roi;
   info.heads = data.heads;
   if (resume) {
     const ModelInfo stored = detail::checkpoint_model_info(state.dump(), checkpoint.string());

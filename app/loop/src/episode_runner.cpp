@@ -189,6 +189,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     info.cameras.push_back(camera_spec(sc.cameras[m.scene_camera]));
     if (m.wrist_camera >= 0) info.cameras.push_back(camera_spec(sc.cameras[m.wrist_camera]));
     info.source = "vbc sim --policy " + policy.name();
+    info.roi = "object_window";
     policy::EpisodeInfo ep;
     ep.seed = seed;
     ep.scenario = sc.name;

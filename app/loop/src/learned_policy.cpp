@@ -244,25 +244,41 @@ void LearnedPolicy::look(const Observation& obs) {
   }
   pose_stage.reset();
 
-  // Crops: one class-agnostic window per unsettled object seen now, and the target's.
+  // Crops: one class-agnostic window per unsettled object seen now, and the target's. A model
+  // trained on the objects' own boxes (model.json "roi": "object_box", models made before
+  // windows) is shown what it learned: an unsettled object once per class shape, the vote
+  // going to the class that recognises its own crop.
   struct Crop {
     std::size_t track;
-    bool target;  // its action feeds the phase decider; else its class votes
+    bool target;    // its action feeds the phase decider; else its class votes
+    int framed_by;  // object_box: the class whose shape framed it; -1: the target's class
   };
   std::vector<Crop> which;
   std::vector<cv::Mat> crops;
   const cv::Size size(frame.cols, frame.rows);
   const vpHomogeneousMatrix s_M_w = w_M_s.inverse();
-  auto add_crop = [&](std::size_t k, bool target, const vpHomogeneousMatrix& w_M_tag) {
-    const cv::Rect roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size);
+  const bool windows = model_->net.info().roi == "object_window";
+  auto add_crop = [&](std::size_t k, bool target, const vpHomogeneousMatrix& w_M_tag, int framed_by) {
+    cv::Rect roi;
+    if (windows) {
+      roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size);
+    } else {
+      const int c = framed_by >= 0 ? framed_by : ep.tracks[k].cls();
+      const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(c)];
+      roi = project_object_box(shape, s_M_w * object_from_tag(shape, w_M_tag), cam.view.cam, size);
+    }
     if (roi.area() <= 0) return;
-    which.push_back({k, target});
+    which.push_back({k, target, framed_by});
     crops.push_back(model_->net.crop(frame, roi));
   };
   for (std::size_t k : seen) {
     Track& t = ep.tracks[k];
     if (t.class_frames >= config_.class_frames || static_cast<int>(k) == ep.target) continue;
-    add_crop(k, false, t.w_M_t);
+    if (windows) {
+      add_crop(k, false, t.w_M_t, -1);
+    } else {
+      for (std::size_t c = 0; c < ep.classes.classes.size(); ++c) add_crop(k, false, t.w_M_t, static_cast<int>(c));
+    }
     ++t.class_frames;
   }
   if (ep.target >= 0) {
@@ -270,9 +286,9 @@ void LearnedPolicy::look(const Observation& obs) {
     const Track& t = ep.tracks[k];
     if (t.seen_tick != ep.ticks && ep.tcp_M_tag && obs.arm != nullptr && obs.arm->holding()) {
       // The gripper hides the tag: it is where the grasp put it relative to the TCP.
-      add_crop(k, true, ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_tag);
+      add_crop(k, true, ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_tag, -1);
     } else {
-      add_crop(k, true, t.w_M_t);  // seen now, or where it was last seen
+      add_crop(k, true, t.w_M_t, -1);  // seen now, or where it was last seen
     }
   }
   if (crops.empty()) return;
@@ -288,7 +304,11 @@ void LearnedPolicy::look(const Observation& obs) {
     const int row = static_cast<int>(i);
     if (!which[i].target) {
       std::vector<double>& votes = ep.tracks[which[i].track].votes;
-      for (std::size_t c = 0; c < votes.size(); ++c) votes[c] += objects.at<float>(row, static_cast<int>(c));
+      if (which[i].framed_by >= 0) {
+        votes[static_cast<std::size_t>(which[i].framed_by)] += objects.at<float>(row, which[i].framed_by);
+      } else {
+        for (std::size_t c = 0; c < votes.size(); ++c) votes[c] += objects.at<float>(row, static_cast<int>(c));
+      }
     } else {
       std::vector<float> p(static_cast<std::size_t>(actions.cols));
       for (int j = 0; j < actions.cols; ++j) p[static_cast<std::size_t>(j)] = actions.at<float>(row, j);

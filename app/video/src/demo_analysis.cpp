@@ -182,6 +182,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   std::optional<vpHomogeneousMatrix> c_M_w;
   // Per object: where its tag was last seen (c_M_t) and when.
   std::vector<std::optional<std::pair<double, vpHomogeneousMatrix>>> last_tag(match.objects.size());
+  const bool windows = model && model->info().roi == "object_window";
   const auto bar = start_progress(progress, "perceive", frames.total());
   cv::Mat bgr;
   std::string source;
@@ -236,13 +237,16 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       seen_now[k] = true;
       last_tag[k] = {t, c_M_o * tag_in_object[k]};
       if (!model) continue;
-      const cv::Rect roi = project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
+      // The model's own crop: the class-agnostic window, or (models trained before windows)
+      // the object's projected box.
+      const cv::Rect roi = windows ? project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size())
+                                   : project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
       crop_shows_tag.push_back(at_start(out.objects[k].track, frame));
     }
-    for (std::size_t k = 0; model && k < match.objects.size(); ++k) {
+    for (std::size_t k = 0; model && windows && k < match.objects.size(); ++k) {
       if (seen_now[k] || !last_tag[k] || t - last_tag[k]->first > config.hidden_window_s) continue;
       const cv::Rect roi = project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
       if (roi.area() <= 0) continue;

@@ -43,6 +43,10 @@ struct DatasetInfo {
   double fps = 30.0;                        ///< frame rate of every episode video
   std::vector<CameraSpec> cameras;          ///< "scene" first; "wrist" optional
   std::string source;                       ///< free text, e.g. "sim expert", "import"
+  /// What frames.csv's roi_* frame: "object_window" (the class-agnostic window around the
+  /// target's tag, vbc's recorder) or "object_box" (the target's own projected box: datasets
+  /// recorded before windows, and the default when dataset.json does not say).
+  std::string roi = "object_box";
 };
 
 /// One row of `frames.csv`: the labels of one frame.
@@ -86,6 +90,7 @@ struct Sample {
 /// A labelled data set.
 struct Dataset {
   std::string format;                 ///< "episodes", "imagefolder" or "cifar10"
+  std::string roi = "object_box";     ///< episodes: DatasetInfo::roi
   std::filesystem::path root;
   std::vector<HeadSpec> heads;        ///< the heads present, object first
   std::vector<Sample> samples;

@@ -17,6 +17,9 @@ struct ModelInfo {
   Arch arch = Arch::kFast;
   int input_size = 96;
   double roi_margin = 0.15;
+  /// The region its training crops framed (DatasetInfo::roi): "object_window" or
+  /// "object_box"; users of the model cut the same (model.json "roi", default object_box).
+  std::string roi = "object_box";
   Normalisation norm;
   std::vector<HeadSpec> heads;  ///< in the order of the network's outputs
   int epochs_trained = 0;
