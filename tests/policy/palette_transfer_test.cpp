@@ -19,18 +19,8 @@ TEST(PaletteTransfer, ShapesInUnseenHuesAreClassifiedByShape) {
   const std::vector<testing::HueBand> held_out = {{100, 140}, {280, 320}};
   testing::write_shape_folder_in_hues(dir.path / "train", 100, 32, 11, training);
   testing::write_shape_folder_in_hues(dir.path / "test", 50, 32, 12, held_out);
-  PolicyConfig cfg;
-  cfg.arch = Arch::kFast;
-  cfg.input_size = 32;
-  cfg.epochs = 10;
-  cfg.batch = 32;
-  cfg.lr = 3e-3;
-  cfg.val_fraction = 0.2;
-  cfg.early_stop_patience = 0;
-  cfg.augment.shift_px = 2;
+  PolicyConfig cfg = testing::small_fast_config();
   cfg.augment.hue_deg = 0;  // no hue augmentation: the held-out hues stay unseen
-  cfg.seed = 7;
-  cfg.threads = 1;  // ctest runs two tests at once on 2 cores
   train(read_image_folder(dir.path / "train"), cfg, dir.path / "model", false);
   PolicyModel model = PolicyModel::load(dir.path / "model");
   const auto reports = evaluate(model, read_image_folder(dir.path / "test"), 1);

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vbc/policy/episode_writer.hpp"
+#include "vbc/policy/policy_config.hpp"
 
 namespace vbc::policy::testing {
 
@@ -34,6 +35,24 @@ struct TempDir {
     std::filesystem::remove_all(path, ec);
   }
 };
+
+/// The fast preset at 32x32 for 10 epochs: enough for the shape sets here, within CI time.
+inline PolicyConfig small_fast_config() {
+  PolicyConfig cfg;
+  cfg.arch = Arch::kFast;
+  cfg.input_size = 32;
+  cfg.epochs = 10;
+  cfg.batch = 32;
+  cfg.lr = 3e-3;
+  cfg.val_fraction = 0.2;
+  cfg.early_stop_patience = 0;
+  cfg.augment.shift_px = 2;
+  cfg.seed = 7;
+  // One LibTorch thread: ctest runs two tests at once on the 2-core CI machine, and two
+  // OpenMP teams spinning against each other cost three times the wall time (BENCHMARKS.md).
+  cfg.threads = 1;
+  return cfg;
+}
 
 inline int uniform_int(std::mt19937_64& rng, int lo, int hi) {
   return lo + static_cast<int>(rng() % static_cast<std::uint64_t>(hi - lo + 1));

@@ -27,29 +27,12 @@ std::string file_bytes(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-PolicyConfig small_fast_config() {
-  PolicyConfig cfg;
-  cfg.arch = Arch::kFast;
-  cfg.input_size = 32;
-  cfg.epochs = 10;
-  cfg.batch = 32;
-  cfg.lr = 3e-3;
-  cfg.val_fraction = 0.2;
-  cfg.early_stop_patience = 0;
-  cfg.augment.shift_px = 2;
-  cfg.seed = 7;
-  // One LibTorch thread: ctest runs two tests at once on the 2-core CI machine, and two
-  // OpenMP teams spinning against each other cost three times the wall time (BENCHMARKS.md).
-  cfg.threads = 1;
-  return cfg;
-}
-
 TEST(Train, FastPresetReaches95PercentOnHeldOutShapes) {
   TempDir dir("train_fast");
   testing::write_shape_folder(dir.path / "train", 80, 32, 1);
   testing::write_shape_folder(dir.path / "test", 50, 32, 2);  // another seed: unseen images
   const Dataset data = read_image_folder(dir.path / "train");
-  const TrainResult r = train(data, small_fast_config(), dir.path / "model", false);
+  const TrainResult r = train(data, testing::small_fast_config(), dir.path / "model", false);
   ASSERT_EQ(r.history.size(), 10U);
   EXPECT_EQ(r.train_samples + r.val_samples, 240U);
   for (const char* f : {"model.onnx", "model.json", "checkpoint.pt", "metrics.json",
@@ -86,7 +69,7 @@ TEST(Train, TwoHeadsFromAnEpisodeDataset) {
   TempDir dir("train_episodes");
   testing::write_shape_episodes(dir.path / "data", 6, 8, 3);
   const Dataset data = read_episode_dataset(dir.path / "data");
-  PolicyConfig cfg = small_fast_config();
+  PolicyConfig cfg = testing::small_fast_config();
   cfg.epochs = 2;
   cfg.val_fraction = 0.34;  // 2 of 6 episodes
   const TrainResult r = train(data, cfg, dir.path / "model", false);
@@ -105,7 +88,7 @@ TEST(Train, ResumeContinuesBitForBit) {
   TempDir dir("train_resume");
   testing::write_shape_folder(dir.path / "data", 20, 32, 5);
   const Dataset data = read_image_folder(dir.path / "data");
-  PolicyConfig cfg = small_fast_config();
+  PolicyConfig cfg = testing::small_fast_config();
   cfg.epochs = 3;
   cfg.batch = 16;
   cfg.threads = 0;  // all threads: determinism must hold for the multi-threaded kernels too
@@ -146,17 +129,17 @@ TEST(Train, BadInputLeavesNoPartialModel) {
   testing::write_shape_folder(dir.path / "data", 4, 32, 5);
   cv::imwrite((dir.path / "data" / "square" / "odd.png").string(), cv::Mat(20, 24, CV_8UC3, cv::Scalar::all(3)));
   const Dataset data = read_image_folder(dir.path / "data");
-  EXPECT_THAT([&] { train(data, small_fast_config(), dir.path / "model", false); },
+  EXPECT_THAT([&] { train(data, testing::small_fast_config(), dir.path / "model", false); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("mixed sizes or channels")));
   EXPECT_FALSE(fs::exists(dir.path / "model"));
   EXPECT_FALSE(fs::exists(dir.path / "model.partial"));
 
-  PolicyConfig bad = small_fast_config();
+  PolicyConfig bad = testing::small_fast_config();
   bad.batch = 0;
   EXPECT_THAT([&] { train(data, bad, dir.path / "model", false); },
               ::testing::ThrowsMessage<std::invalid_argument>(
                   HasSubstr("PolicyConfig::batch = 0. Violated constraint: batch >= 1")));
-  EXPECT_THAT([&] { train(data, small_fast_config(), dir.path / "model", true); },
+  EXPECT_THAT([&] { train(data, testing::small_fast_config(), dir.path / "model", true); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("no checkpoint.pt")));
   EXPECT_FALSE(fs::exists(dir.path / "model"));
 }
@@ -164,7 +147,7 @@ TEST(Train, BadInputLeavesNoPartialModel) {
 TEST(Export, CheckpointAloneGivesTheSameOnnx) {
   TempDir dir("export");
   testing::write_shape_folder(dir.path / "data", 10, 32, 5);
-  PolicyConfig cfg = small_fast_config();
+  PolicyConfig cfg = testing::small_fast_config();
   cfg.epochs = 1;
   train(read_image_folder(dir.path / "data"), cfg, dir.path / "model", false);
   export_checkpoint(dir.path / "model" / "checkpoint.pt", dir.path / "exported");

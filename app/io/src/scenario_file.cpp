@@ -285,6 +285,18 @@ DistractorDraw distractor_draw(const Reader& r) {
   return d;
 }
 
+// {shift [m], turn [rad]}: how far a bin or a camera may move, 0 <= shift <= 0.2 m and
+// 0 <= turn <= max_turn.
+void shift_and_turn(const Reader& r, double max_turn, const char* max_turn_text, double* shift, double* turn) {
+  r.only({"shift", "turn"});
+  *shift = r.get<double>("shift", 0.0);
+  *turn = r.get<double>("turn", 0.0);
+  if (!(*shift >= 0 && *shift <= 0.2)) r.fail("shift", "0 <= shift <= 0.2 [m]", std::to_string(*shift));
+  if (!(*turn >= 0 && *turn <= max_turn)) {
+    r.fail("turn", std::string("0 <= turn <= ") + max_turn_text + " [rad]", std::to_string(*turn));
+  }
+}
+
 }  // namespace
 
 int first_camera(const Scenario& s, bool on_wrist) {
@@ -446,22 +458,8 @@ Scenario load_scenario(const std::string& path) {
     }
     if (g.has("colors")) z.colors = color_draw(g.child("colors"));
     if (g.has("distractors")) z.distractors = distractor_draw(g.child("distractors"));
-    if (g.has("bins")) {
-      const Reader b = g.child("bins");
-      b.only({"shift", "turn"});
-      z.bin_shift = b.get<double>("shift", 0.0);
-      z.bin_turn = b.get<double>("turn", 0.0);
-      if (!(z.bin_shift >= 0 && z.bin_shift <= 0.2)) b.fail("shift", "0 <= shift <= 0.2 [m]", std::to_string(z.bin_shift));
-      if (!(z.bin_turn >= 0 && z.bin_turn <= M_PI)) b.fail("turn", "0 <= turn <= pi [rad]", std::to_string(z.bin_turn));
-    }
-    if (g.has("camera")) {
-      const Reader b = g.child("camera");
-      b.only({"shift", "turn"});
-      z.camera_shift = b.get<double>("shift", 0.0);
-      z.camera_turn = b.get<double>("turn", 0.0);
-      if (!(z.camera_shift >= 0 && z.camera_shift <= 0.2)) b.fail("shift", "0 <= shift <= 0.2 [m]", std::to_string(z.camera_shift));
-      if (!(z.camera_turn >= 0 && z.camera_turn <= 0.5)) b.fail("turn", "0 <= turn <= 0.5 [rad]", std::to_string(z.camera_turn));
-    }
+    if (g.has("bins")) shift_and_turn(g.child("bins"), M_PI, "pi", &z.bin_shift, &z.bin_turn);
+    if (g.has("camera")) shift_and_turn(g.child("camera"), 0.5, "0.5", &z.camera_shift, &z.camera_turn);
     z.table_texture = g.get<bool>("table_texture", z.table_texture);
     z.image_noise = g.get<double>("image_noise", z.image_noise);
     if (!(z.image_noise >= 0)) g.fail("image_noise", "image_noise >= 0", std::to_string(z.image_noise));

@@ -212,7 +212,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     // Objects and bins in the world; crops for the model.
     std::vector<cv::Mat> crops;
     std::vector<std::size_t> crop_of;
-    std::vector<bool> crop_shows_tag;  // and the object where it started: its class votes
+    std::vector<bool> votes_class;  // the crop shows the object where it started
     std::vector<std::pair<std::size_t, vpHomogeneousMatrix>> seen_objects;  // (k, c_M_o)
     for (const vp::ItemEstimate& item : estimate.items) {
       const auto it = slot.find(item.name);
@@ -244,7 +244,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
-      crop_shows_tag.push_back(at_start(out.objects[k].track, frame));
+      votes_class.push_back(at_start(out.objects[k].track, frame));
     }
     for (std::size_t k = 0; model && windows && k < match.objects.size(); ++k) {
       if (seen_now[k] || !last_tag[k] || t - last_tag[k]->first > config.hidden_window_s) continue;
@@ -252,7 +252,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
-      crop_shows_tag.push_back(false);
+      votes_class.push_back(false);
     }
     std::vector<std::string> labels(match.objects.size());
     if (!crops.empty()) {
@@ -265,7 +265,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
         for (int c = 0; c < obj.cols; ++c) {
           if (obj.at<float>(int(n), c) > obj.at<float>(int(n), best)) best = c;
         }
-        if (crop_shows_tag[n]) {  // the class from frames that show the object where it started
+        if (votes_class[n]) {  // the class from frames that show the object where it started
           for (int c = 0; c < obj.cols; ++c) o.class_score[std::size_t(c)] += obj.at<float>(int(n), c);
           ++o.class_votes[std::size_t(best)];
           ++classified[crop_of[n]];
