@@ -4,6 +4,7 @@
 # Only torch_net.cpp and trainer.cpp include LibTorch (its headers are slow to compile).
 vbc_add_component(policy
   SOURCES
+    src/baselines.cpp
     src/cifar10.cpp
     src/dataset.cpp
     src/dataset_info.cpp
@@ -12,6 +13,7 @@ vbc_add_component(policy
     src/episode_writer.cpp
     src/evaluation.cpp
     src/frames_csv.cpp
+    src/idx.cpp
     src/image_folder.cpp
     src/loader.cpp
     src/model_info.cpp
@@ -22,8 +24,9 @@ vbc_add_component(policy
     src/preprocess.cpp
     src/torch_net.cpp
     src/trainer.cpp
-  PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn
-  PRIVATE_DEPS vbc::common ${TORCH_LIBRARIES} onnx onnx_proto nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn opencv_ml
+  PRIVATE_DEPS vbc::common ${TORCH_LIBRARIES} onnx onnx_proto nlohmann_json::nlohmann_json Threads::Threads
+    ZLIB::ZLIB)
 
 # The temporal filter of predicted phases used in the loop (app's learned policy).
 target_sources(vbc_policy PRIVATE src/phase_filter.cpp)

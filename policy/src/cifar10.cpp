@@ -54,11 +54,12 @@ void read_batch(const fs::path& file, Dataset& data) {
 
 }  // namespace
 
-Dataset read_cifar10(const fs::path& root, Cifar10Part part) {
+Dataset read_cifar10(const fs::path& root, DataPart part) {
   if (!fs::is_directory(root)) throw std::runtime_error("'" + root.string() + "' is not a folder");
   Dataset data;
   data.format = "cifar10";
   data.root = root;
+  data.native_side = 32;
   HeadSpec head{kObjectHead, {"airplane", "automobile", "bird", "cat", "deer", "dog", "frog",
                               "horse", "ship", "truck"}};
   if (std::ifstream meta(root / "batches.meta.txt"); meta) {
@@ -74,7 +75,7 @@ Dataset read_cifar10(const fs::path& root, Cifar10Part part) {
     head.classes = names;
   }
   data.heads.push_back(head);
-  if (part == Cifar10Part::kTest) {
+  if (part == DataPart::kTest) {
     read_batch(root / "test_batch.bin", data);
   } else {
     for (int b = 1; b <= 5; ++b) {

@@ -19,16 +19,17 @@ DataFormat parse_data_format(const std::string& name) {
   if (name == "episodes") return DataFormat::kEpisodes;
   if (name == "imagefolder") return DataFormat::kImageFolder;
   if (name == "cifar10") return DataFormat::kCifar10;
+  if (name == "idx") return DataFormat::kIdx;
   throw std::invalid_argument("unknown data format '" + name +
-                              "' (expected episodes, imagefolder or cifar10)");
+                              "' (expected episodes, imagefolder, cifar10 or idx)");
 }
 
-Dataset read_dataset(const std::filesystem::path& root, DataFormat format, bool cifar_test) {
+Dataset read_dataset(const std::filesystem::path& root, DataFormat format, DataPart part) {
   switch (format) {
     case DataFormat::kEpisodes: return read_episode_dataset(root);
     case DataFormat::kImageFolder: return read_image_folder(root);
-    case DataFormat::kCifar10:
-      return read_cifar10(root, cifar_test ? Cifar10Part::kTest : Cifar10Part::kTrain);
+    case DataFormat::kCifar10: return read_cifar10(root, part);
+    case DataFormat::kIdx: return read_idx(root, part);
   }
   throw std::invalid_argument("read_dataset: bad format");
 }

@@ -54,7 +54,8 @@ std::vector<HeadReport> evaluate(PolicyModel& model, const Dataset& data, int th
 
   std::vector<std::size_t> all(data.samples.size());
   std::iota(all.begin(), all.end(), 0);
-  const auto inputs = load_inputs(data, all, info.input_size, info.roi_margin, threads, progress);
+  // Grey data for a colour model (or the reverse) is converted once, here, at decoding.
+  const auto inputs = load_inputs(data, all, info.input_size, info.roi_margin, threads, progress, info.channels);
   std::vector<std::vector<int>> truth(info.heads.size()), pred(info.heads.size());
   for (std::size_t b = 0; b < inputs.size(); b += static_cast<std::size_t>(batch)) {
     const std::size_t e = std::min(inputs.size(), b + static_cast<std::size_t>(batch));

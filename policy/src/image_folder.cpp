@@ -3,6 +3,8 @@
 #include <cctype>
 #include <stdexcept>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "vbc/policy/dataset.hpp"
 
 namespace vbc::policy {
@@ -59,6 +61,11 @@ Dataset read_image_folder(const fs::path& root) {
     throw std::runtime_error("'" + root.string() + "' has one class only; a classifier needs two");
   }
   data.heads.push_back(std::move(head));
+  // The first image stands for all: the loader refuses a set of mixed sizes or channels.
+  const cv::Mat first = cv::imread(data.samples.front().file, cv::IMREAD_UNCHANGED);
+  if (first.empty()) throw std::runtime_error("cannot decode image '" + data.samples.front().file + "'");
+  data.channels = first.channels() <= 2 ? 1 : 3;  // grey (+ alpha) or colour (+ alpha)
+  data.native_side = std::max(first.rows, first.cols);
   return data;
 }
 

@@ -27,7 +27,7 @@ std::string describe(const Shape& s) {
 
 std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::size_t>& indices,
                                  int size, double margin, int threads,
-                                 const LoadProgress& progress) {
+                                 const LoadProgress& progress, int channels) {
   // Work units: one per video file (its frames in order), one per still image.
   std::map<std::string, std::vector<std::size_t>> videos;  // file -> positions in `indices`
   std::vector<std::size_t> stills;
@@ -73,7 +73,7 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
               }
               ++at;
             }
-            out[p] = crop_to_input(frame, s.roi, margin, size);
+            out[p] = crop_to_input(frame, s.roi, margin, size, channels);
           }
         } else {
           const std::size_t p = pos[0];
@@ -89,7 +89,7 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
             }
           }
           shapes[p] = {img.rows, img.cols, img.channels()};
-          out[p] = crop_to_input(img, s.roi, margin, size);
+          out[p] = crop_to_input(img, s.roi, margin, size, channels);
         }
         // Counted under the lock, so the callback sees a non-decreasing count.
         std::lock_guard<std::mutex> lock(progress_mutex);
@@ -156,12 +156,12 @@ void BatchPrefetcher::run() {
       Batch out;
       const std::size_t end = std::min(order_.size(), b + static_cast<std::size_t>(batch_));
       const int side = inputs_.at(order_[b]).rows;
-      const std::size_t per = 3 * static_cast<std::size_t>(side) * side;
+      const std::size_t per = static_cast<std::size_t>(inputs_.at(order_[b]).channels()) * side * side;
       out.inputs.resize((end - b) * per);
       for (std::size_t i = b; i < end; ++i) {
         const std::size_t row = order_[i];
         const cv::Mat img = augment(inputs_[row], augment_, augmentation_seed(seed_, epoch_, row));
-        to_planar_rgb(img, norm_, out.inputs.data() + (i - b) * per);
+        to_planar(img, norm_, out.inputs.data() + (i - b) * per);
         out.rows.push_back(row);
       }
       std::unique_lock<std::mutex> lock(mutex_);

@@ -31,9 +31,19 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
     info.roi_margin = j.at("roi_margin").get<double>();
     info.roi = j.value("roi", std::string("object_box"));
     if (info.roi != "object_box" && info.roi != "object_window") throw std::runtime_error("roi must be object_box or object_window");
+    info.channels = j.value("channels", 3);  // absent in models before grey input
+    if (info.channels != 1 && info.channels != 3) throw std::runtime_error("channels must be 1 or 3");
     const auto& n = j.at("normalisation");
-    info.norm.mean = n.at("mean").get<std::array<float, 3>>();
-    info.norm.std = n.at("std").get<std::array<float, 3>>();
+    const auto mean = n.at("mean").get<std::vector<float>>();
+    const auto std = n.at("std").get<std::vector<float>>();
+    if (mean.size() != static_cast<std::size_t>(info.channels) || std.size() != mean.size()) {
+      throw std::runtime_error("normalisation mean and std need one value per channel (" +
+                               std::to_string(info.channels) + ")");
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+      info.norm.mean[c] = mean[info.channels == 1 ? 0 : c];
+      info.norm.std[c] = std[info.channels == 1 ? 0 : c];
+    }
     for (const auto& h : j.at("heads")) {
       info.heads.push_back({h.at("name").get<std::string>(), h.at("classes").get<std::vector<std::string>>()});
       if (info.heads.back().classes.size() < 2) throw std::runtime_error("a head needs >= 2 classes");
@@ -61,29 +71,35 @@ std::string model_info_json(const ModelInfo& info) {
   j["version"] = 1;
   j["arch"] = arch_name(info.arch);
   j["input_size"] = info.input_size;
-  j["input"] = {{"layout", "NCHW"}, {"channels", "RGB"}, {"scale", "x / 255"},
+  j["channels"] = info.channels;
+  j["input"] = {{"layout", "NCHW"}, {"channels", info.channels == 1 ? "grey" : "RGB"}, {"scale", "x / 255"},
                 {"crop", "square around the ROI, side = max(w, h) * (1 + 2 roi_margin)"}};
   j["roi_margin"] = info.roi_margin;
   j["roi"] = info.roi;
-  j["normalisation"] = {{"mean", info.norm.mean}, {"std", info.norm.std}};
+  if (info.channels == 1) {
+    j["normalisation"] = {{"mean", {info.norm.mean[0]}}, {"std", {info.norm.std[0]}}};
+  } else {
+    j["normalisation"] = {{"mean", info.norm.mean}, {"std", info.norm.std}};
+  }
   j["heads"] = json::array();
   for (const auto& h : info.heads) j["heads"].push_back({{"name", h.name}, {"classes", h.classes}, {"output", h.name}});
   j["training"] = {{"epochs_trained", info.epochs_trained}, {"val_accuracy", info.val_accuracy}};
   return j.dump(2) + "\n";
 }
 
-std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes) {
+std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes, int channels) {
+  const auto c = static_cast<std::size_t>(channels);
   std::size_t n = 0;
   std::size_t features = 0;
   if (arch == Arch::kPaper) {
     const auto s = static_cast<std::size_t>(input_size / 4);
-    n += 3 * 3 * 3 * 32 + 32;
+    n += 3 * 3 * c * 32 + 32;
     n += 3 * 3 * 32 * 64 + 64;
     n += s * s * 64 * 128 + 128;
     features = 128;
   } else {
     // Convolutions without bias, each followed by batch normalisation (scale and shift).
-    const std::size_t ch[] = {3, 16, 32, 64, 128};
+    const std::size_t ch[] = {c, 16, 32, 64, 128};
     for (int i = 0; i < 4; ++i) n += 9 * ch[i] * ch[i + 1] + 2 * ch[i + 1];
     features = 128;
   }

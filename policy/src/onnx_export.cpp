@@ -122,13 +122,14 @@ std::string build_onnx(const ModelInfo& info, const Weights& weights) {
   onnx::GraphProto* g = model.mutable_graph();
   g->set_name("vbc_policy_" + arch_name(info.arch));
   const std::int64_t s = info.input_size;
-  tensor_value(g->add_input(), "input", {3, s, s});
+  const std::int64_t c = info.channels;
+  tensor_value(g->add_input(), "input", {c, s, s});
 
   GraphBuilder b(g, weights);
   std::string x = "input";
   std::int64_t features = 0;
   if (info.arch == Arch::kPaper) {
-    x = b.max_pool(b.relu(b.conv3x3(x, "conv1", 3, 32, true)));
+    x = b.max_pool(b.relu(b.conv3x3(x, "conv1", c, 32, true)));
     x = b.max_pool(b.relu(b.conv3x3(x, "conv2", 32, 64, true)));
     x = b.node("Flatten", {x}, "flatten");
     b.integer("axis", 1);
@@ -136,7 +137,7 @@ std::string build_onnx(const ModelInfo& info, const Weights& weights) {
     x = b.relu(b.gemm(x, "fc", flat, 128, "fc"));
     features = 128;
   } else {
-    const std::int64_t ch[] = {3, 16, 32, 64, 128};
+    const std::int64_t ch[] = {c, 16, 32, 64, 128};
     for (int i = 0; i < 4; ++i) {
       const std::string layer = std::to_string(i + 1);
       x = b.relu(b.batch_norm(b.conv3x3(x, "conv" + layer, ch[i], ch[i + 1], false), "bn" + layer, ch[i + 1]));

@@ -27,7 +27,7 @@ using Weights = std::map<std::string, WeightArray>;
 /// Batch-normalisation epsilon of the fast preset (LibTorch's default).
 inline constexpr float kBatchNormEpsilon = 1e-5F;
 
-/// Serialised ONNX model (opset 11, input "input" [N,3,S,S], one Softmax output per head
+/// Serialised ONNX model (opset 11, input "input" [N,C,S,S] (C = info.channels), one Softmax output per head
 /// named after it), validated with onnx::checker::check_model.
 /// @throws std::runtime_error for missing or misshapen weights or a checker failure.
 std::string build_onnx(const ModelInfo& info, const Weights& weights);

@@ -1,5 +1,6 @@
 #include "vbc/policy/policy_config.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -14,9 +15,14 @@ Arch parse_arch(const std::string& name) {
   throw std::invalid_argument("unknown architecture '" + name + "' (expected fast or paper)");
 }
 
-int PolicyConfig::effective_input_size() const {
+int PolicyConfig::effective_input_size(int native_side) const {
   if (input_size != 0) return input_size;
-  return arch == Arch::kPaper ? 480 : 96;
+  const int preset = arch == Arch::kPaper ? 480 : 96;
+  if (native_side <= 0) return preset;
+  // Upsampling a 28x28 photograph to 96x96 adds no information, only cost.
+  const int multiple = arch == Arch::kPaper ? 4 : 8;
+  const int rounded = (native_side + multiple - 1) / multiple * multiple;
+  return std::clamp(rounded, 2 * multiple, preset);
 }
 
 int PolicyConfig::effective_threads() const {
@@ -61,6 +67,10 @@ void PolicyConfig::validate() const {
           augment.saturation, "0 <= augment.saturation < 1");
   require(augment.hue_deg >= 0.0 && augment.hue_deg <= 180.0, "augment.hue_deg", augment.hue_deg,
           "0 <= augment.hue_deg <= 180");
+  require(augment.flip_probability >= 0.0 && augment.flip_probability <= 1.0,
+          "augment.flip_probability", augment.flip_probability, "0 <= augment.flip_probability <= 1");
+  require(label_smoothing >= 0.0 && label_smoothing < 1.0, "label_smoothing", label_smoothing,
+          "0 <= label_smoothing < 1");
   require(epochs >= 1, "epochs", epochs, "epochs >= 1");
   require(batch >= 1, "batch", batch, "batch >= 1");
   require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");

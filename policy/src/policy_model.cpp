@@ -43,21 +43,23 @@ PolicyModel PolicyModel::load(const fs::path& dir) {
 const ModelInfo& PolicyModel::info() const { return impl_->info; }
 
 cv::Mat PolicyModel::crop(const cv::Mat& frame, const cv::Rect& roi) const {
-  return crop_to_input(frame, roi, impl_->info.roi_margin, impl_->info.input_size);
+  return crop_to_input(frame, roi, impl_->info.roi_margin, impl_->info.input_size, impl_->info.channels);
 }
 
 std::vector<cv::Mat> PolicyModel::predict(const std::vector<cv::Mat>& crops) {
   const int s = impl_->info.input_size;
-  std::vector<float> planar(crops.size() * 3 * static_cast<std::size_t>(s) * s);
+  const int channels = impl_->info.channels;
+  const std::size_t per = static_cast<std::size_t>(channels) * s * s;
+  std::vector<float> planar(crops.size() * per);
   for (std::size_t i = 0; i < crops.size(); ++i) {
     const cv::Mat& c = crops[i];
     if (c.empty() || c.depth() != CV_8U) {
       throw std::invalid_argument("PolicyModel::predict: crop " + std::to_string(i) +
                                   " is empty or not 8-bit");
     }
-    const cv::Mat input = (c.type() == CV_8UC3 && c.rows == s && c.cols == s)
-                              ? c : crop_to_input(c, cv::Rect(), 0.0, s);
-    to_planar_rgb(input, impl_->info.norm, planar.data() + i * 3 * static_cast<std::size_t>(s) * s);
+    const cv::Mat input = (c.type() == CV_8UC(channels) && c.rows == s && c.cols == s)
+                              ? c : crop_to_input(c, cv::Rect(), 0.0, s, channels);
+    to_planar(input, impl_->info.norm, planar.data() + i * per);
   }
   return predict_planar(planar, static_cast<int>(crops.size()));
 }
@@ -69,10 +71,11 @@ std::vector<cv::Mat> PolicyModel::predict_planar(const std::vector<float>& plana
     for (const auto& h : impl_->info.heads) out.emplace_back(0, static_cast<int>(h.classes.size()), CV_32F);
     return out;
   }
-  if (planar.size() != static_cast<std::size_t>(count) * 3 * s * s) {
+  const int channels = impl_->info.channels;
+  if (planar.size() != static_cast<std::size_t>(count) * channels * s * s) {
     throw std::invalid_argument("PolicyModel::predict_planar: wrong input size");
   }
-  const int dims[] = {count, 3, s, s};
+  const int dims[] = {count, channels, s, s};
   const cv::Mat blob(4, dims, CV_32F, const_cast<float*>(planar.data()));
   impl_->net.setInput(blob, "input");
   std::vector<cv::Mat> outs;

@@ -19,19 +19,33 @@ cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_s
   return {static_cast<int>(std::lround(cx - s / 2.0)), static_cast<int>(std::lround(cy - s / 2.0)), s, s};
 }
 
-cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, int size) {
+namespace {
+
+// `image` (8-bit, 1, 2, 3 or 4 channels) as 8-bit with `channels` (1 or 3) channels.
+cv::Mat convert_channels(const cv::Mat& image, int channels) {
+  static constexpr int kToGrey[] = {-1, -1, -1, cv::COLOR_BGR2GRAY, cv::COLOR_BGRA2GRAY};
+  static constexpr int kToBgr[] = {-1, cv::COLOR_GRAY2BGR, -1, -1, cv::COLOR_BGRA2BGR};
+  const int have = image.channels();
+  if (have == 2) {  // grey + alpha
+    cv::Mat grey;
+    cv::extractChannel(image, grey, 0);
+    return convert_channels(grey, channels);
+  }
+  if (have < 1 || have > 4) throw std::invalid_argument("crop_to_input: 1, 2, 3 or 4 channels expected");
+  if (have == channels) return image;
+  const int code = channels == 1 ? kToGrey[have] : kToBgr[have];
+  cv::Mat out;
+  cv::cvtColor(image, out, code);
+  return out;
+}
+
+}  // namespace
+
+cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, int size, int channels) {
   if (image.empty()) throw std::invalid_argument("crop_to_input: empty image");
   if (image.depth() != CV_8U) throw std::invalid_argument("crop_to_input: the image must be 8-bit");
-  cv::Mat bgr;
-  if (image.channels() == 1) {
-    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-  } else if (image.channels() == 4) {
-    cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
-  } else if (image.channels() == 3) {
-    bgr = image;
-  } else {
-    throw std::invalid_argument("crop_to_input: 1, 3 or 4 channels expected");
-  }
+  if (channels != 1 && channels != 3) throw std::invalid_argument("crop_to_input: channels must be 1 or 3");
+  const cv::Mat bgr = convert_channels(image, channels);
   const cv::Rect region = crop_region(roi, margin, bgr.size());
   const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), bgr.size());
   cv::Mat crop;
@@ -41,7 +55,8 @@ cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, 
     // The ROI lies wholly outside the image: nothing to see; a replicated-border crop of the
     // nearest pixel keeps the output defined.
     const int x = std::clamp(region.x, 0, bgr.cols - 1), y = std::clamp(region.y, 0, bgr.rows - 1);
-    crop = cv::Mat(region.size(), CV_8UC3, cv::Scalar(bgr.at<cv::Vec3b>(y, x)));
+    cv::copyMakeBorder(bgr(cv::Rect(x, y, 1, 1)), crop, 0, region.height - 1, 0, region.width - 1,
+                       cv::BORDER_REPLICATE);
   } else {
     cv::copyMakeBorder(bgr(inside), crop, inside.y - region.y,
                        region.br().y - inside.br().y, inside.x - region.x,
@@ -56,17 +71,18 @@ cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, 
 
 Normalisation compute_normalisation(const std::vector<cv::Mat>& images) {
   if (images.empty()) throw std::invalid_argument("compute_normalisation: no images");
+  const int channels = images.front().channels();
   std::array<double, 3> sum{}, sq{};
   double n = 0.0;
   for (const auto& img : images) {
-    CV_Assert(img.type() == CV_8UC3);
+    CV_Assert(img.depth() == CV_8U && img.channels() == channels && (channels == 1 || channels == 3));
     for (int y = 0; y < img.rows; ++y) {
-      const auto* p = img.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < img.cols; ++x) {
-        for (int c = 0; c < 3; ++c) {
-          const double v = p[x][c] / 255.0;
-          sum[c] += v;
-          sq[c] += v * v;
+      const unsigned char* p = img.ptr<unsigned char>(y);
+      for (int x = 0; x < img.cols * channels; x += channels) {
+        for (int c = 0; c < channels; ++c) {
+          const double v = p[x + c] / 255.0;
+          sum[static_cast<std::size_t>(c)] += v;
+          sq[static_cast<std::size_t>(c)] += v * v;
         }
       }
     }
@@ -74,23 +90,32 @@ Normalisation compute_normalisation(const std::vector<cv::Mat>& images) {
   }
   Normalisation norm;
   for (int c = 0; c < 3; ++c) {
-    const double mean = sum[c] / n;
-    const double var = std::max(0.0, sq[c] / n - mean * mean);
-    norm.mean[2 - c] = static_cast<float>(mean);  // BGR -> RGB
-    norm.std[2 - c] = static_cast<float>(std::max(1e-3, std::sqrt(var)));
+    const int from = channels == 1 ? 0 : c;
+    const double mean = sum[static_cast<std::size_t>(from)] / n;
+    const double var = std::max(0.0, sq[static_cast<std::size_t>(from)] / n - mean * mean);
+    norm.mean[static_cast<std::size_t>(2 - c)] = static_cast<float>(mean);  // BGR -> RGB
+    norm.std[static_cast<std::size_t>(2 - c)] = static_cast<float>(std::max(1e-3, std::sqrt(var)));
   }
   return norm;
 }
 
-void to_planar_rgb(const cv::Mat& img, const Normalisation& norm, float* dst) {
-  CV_Assert(img.type() == CV_8UC3);
+void to_planar(const cv::Mat& img, const Normalisation& norm, float* dst) {
+  CV_Assert(img.type() == CV_8UC3 || img.type() == CV_8UC1);
+  const int channels = img.channels();
   const std::size_t plane = img.total();
   float scale[3], offset[3];
   for (int c = 0; c < 3; ++c) {
-    scale[c] = 1.0F / (255.0F * norm.std[c]);
-    offset[c] = -norm.mean[c] / norm.std[c];
+    scale[c] = 1.0F / (255.0F * norm.std[static_cast<std::size_t>(c)]);
+    offset[c] = -norm.mean[static_cast<std::size_t>(c)] / norm.std[static_cast<std::size_t>(c)];
   }
   std::size_t i = 0;
+  if (channels == 1) {
+    for (int y = 0; y < img.rows; ++y) {
+      const unsigned char* p = img.ptr<unsigned char>(y);
+      for (int x = 0; x < img.cols; ++x, ++i) dst[i] = p[x] * scale[0] + offset[0];
+    }
+    return;
+  }
   for (int y = 0; y < img.rows; ++y) {
     const auto* p = img.ptr<cv::Vec3b>(y);
     for (int x = 0; x < img.cols; ++x, ++i) {
@@ -128,25 +153,32 @@ cv::Mat augment(const cv::Mat& img, const AugmentConfig& cfg, std::uint64_t seed
   const double brightness = uniform(-cfg.brightness, cfg.brightness) * 255.0;
   const double contrast = uniform(1.0 - cfg.contrast, 1.0 + cfg.contrast);
   const double saturation = uniform(1.0 - cfg.saturation, 1.0 + cfg.saturation);
-  const double hue = uniform(-cfg.hue_deg, cfg.hue_deg);  // drawn last: older draws unchanged
+  const double hue = uniform(-cfg.hue_deg, cfg.hue_deg);  // later draws: older ones unchanged
+  const bool flip = uniform(0.0, 1.0) < cfg.flip_probability;
 
   cv::Mat out;
   cv::Mat M = cv::getRotationMatrix2D(cv::Point2f(img.cols / 2.0F, img.rows / 2.0F), angle, 1.0);
   M.at<double>(0, 2) += dx;
   M.at<double>(1, 2) += dy;
   cv::warpAffine(img, out, M, img.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  if (cfg.hue_deg > 0) out = rotate_hue(out, hue);
+  if (flip) cv::flip(out, out, 1);
+  const bool colour = out.channels() == 3;
+  if (colour && cfg.hue_deg > 0) out = rotate_hue(out, hue);
 
   cv::Mat f;
-  out.convertTo(f, CV_32FC3);
+  out.convertTo(f, colour ? CV_32FC3 : CV_32FC1);
   cv::Mat grey;
-  cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  if (colour) {
+    cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  } else {
+    grey = f;
+  }
   const double mean_grey = cv::mean(grey)[0];
   // Saturation: blend with grey; contrast: scale about the mean grey; brightness: offset.
-  f = grey + (f - grey) * saturation;
+  if (colour) f = grey + (f - grey) * saturation;
   f = (f - cv::Scalar::all(mean_grey)) * contrast + cv::Scalar::all(mean_grey + brightness);
-  f.convertTo(out, CV_8UC3);  // saturating cast
+  f.convertTo(out, colour ? CV_8UC3 : CV_8UC1);  // saturating cast
   return out;
 }
 

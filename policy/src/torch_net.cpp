@@ -13,18 +13,19 @@ namespace vbc::policy::detail {
 namespace fs = std::filesystem;
 namespace nn = torch::nn;
 
-PolicyNetImpl::PolicyNetImpl(Arch a, int size, const std::vector<HeadSpec>& hs)
+PolicyNetImpl::PolicyNetImpl(Arch a, int size, const std::vector<HeadSpec>& hs, int channels)
     : arch(a), input_size(size), head_specs(hs) {
   if (head_specs.empty()) throw std::invalid_argument("PolicyNet: no heads");
+  if (channels != 1 && channels != 3) throw std::invalid_argument("PolicyNet: 1 or 3 input channels");
   int features = 0;
   if (arch == Arch::kPaper) {
-    convs.push_back(register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 32, 3).padding(1))));
+    convs.push_back(register_module("conv1", nn::Conv2d(nn::Conv2dOptions(channels, 32, 3).padding(1))));
     convs.push_back(register_module("conv2", nn::Conv2d(nn::Conv2dOptions(32, 64, 3).padding(1))));
     const int s = size / 4;
     fc = register_module("fc", nn::Linear(s * s * 64, 128));
     features = 128;
   } else {
-    const int ch[] = {3, 16, 32, 64, 128};
+    const int ch[] = {channels, 16, 32, 64, 128};
     for (int i = 0; i < 4; ++i) {
       const std::string n = std::to_string(i + 1);
       convs.push_back(register_module(
@@ -164,7 +165,7 @@ TorchReference TorchReference::load(const std::filesystem::path& dir) {
   auto impl = std::make_unique<Impl>();
   const auto file = dir / "checkpoint.pt";
   impl->info = detail::checkpoint_model_info(detail::read_checkpoint_state(file), file.string());
-  impl->net = PolicyNet(impl->info.arch, impl->info.input_size, impl->info.heads);
+  impl->net = PolicyNet(impl->info.arch, impl->info.input_size, impl->info.heads, impl->info.channels);
   detail::load_checkpoint(file, impl->net, nullptr);
   impl->net->eval();
   return TorchReference(std::move(impl));
@@ -187,7 +188,7 @@ std::vector<cv::Mat> TorchReference::predict_planar(const std::vector<float>& pl
   torch::NoGradGuard no_grad;
   impl_->net->eval();
   const int s = impl_->info.input_size;
-  const auto x = torch::from_blob(const_cast<float*>(planar.data()), {count, 3, s, s}, torch::kFloat32);
+  const auto x = torch::from_blob(const_cast<float*>(planar.data()), {count, impl_->info.channels, s, s}, torch::kFloat32);
   std::vector<cv::Mat> out;
   for (auto& logits : impl_->net->forward(x)) {
     const torch::Tensor p = torch::softmax(logits, 1).contiguous();
@@ -203,7 +204,7 @@ double TorchReference::train_step(const std::vector<float>& planar, int count,
   }
   impl_->net->train();
   const int s = impl_->info.input_size;
-  const auto x = torch::from_blob(const_cast<float*>(planar.data()), {count, 3, s, s}, torch::kFloat32);
+  const auto x = torch::from_blob(const_cast<float*>(planar.data()), {count, impl_->info.channels, s, s}, torch::kFloat32);
   impl_->adam->zero_grad();
   const auto logits = impl_->net->forward(x);
   torch::Tensor loss = torch::zeros({});

@@ -17,7 +17,8 @@ namespace vbc::policy::detail {
 /// fast: 4 x [conv3x3 (no bias) -> batch norm -> ReLU], max-pool after the first three,
 /// global average pooling. Both end in one linear head per HeadSpec (logits).
 struct PolicyNetImpl : torch::nn::Module {
-  PolicyNetImpl(Arch arch, int input_size, const std::vector<HeadSpec>& heads);
+  /// `channels`: 1 (grey) or 3 (RGB) input planes.
+  PolicyNetImpl(Arch arch, int input_size, const std::vector<HeadSpec>& heads, int channels = 3);
   /// Logits per head.
   std::vector<torch::Tensor> forward(torch::Tensor x);
 

@@ -36,13 +36,14 @@ json config_to_json(const PolicyConfig& c) {
           {"augment", {{"enabled", c.augment.enabled}, {"shift_px", c.augment.shift_px},
                        {"rotation_deg", c.augment.rotation_deg}, {"brightness", c.augment.brightness},
                        {"contrast", c.augment.contrast}, {"saturation", c.augment.saturation},
-                       {"hue_deg", c.augment.hue_deg}}},
+                       {"hue_deg", c.augment.hue_deg}, {"flip_probability", c.augment.flip_probability}}},
           {"epochs", c.epochs}, {"batch", c.batch},
           {"optimizer", c.optimizer == Optimizer::kSgd ? "sgd" : "adam"},
           {"lr", c.lr}, {"momentum", c.momentum}, {"weight_decay", c.weight_decay},
           {"schedule", c.schedule == LrSchedule::kCosine ? "cosine" : (c.schedule == LrSchedule::kStep ? "step" : "constant")},
           {"lr_step_epochs", c.lr_step_epochs}, {"balance_classes", c.balance_classes},
-          {"early_stop_patience", c.early_stop_patience}, {"val_fraction", c.val_fraction},
+          {"early_stop_patience", c.early_stop_patience}, {"label_smoothing", c.label_smoothing},
+          {"val_fraction", c.val_fraction},
           {"seed", c.seed}};
 }
 
@@ -59,6 +60,8 @@ PolicyConfig config_from_json(const json& j) {
   c.augment.contrast = a.at("contrast").get<double>();
   c.augment.saturation = a.at("saturation").get<double>();
   c.augment.hue_deg = a.value("hue_deg", 0.0);  // absent in checkpoints before hue rotation
+  c.augment.flip_probability = a.value("flip_probability", 0.0);  // and before flips
+  c.label_smoothing = j.value("label_smoothing", 0.0);
   c.epochs = j.at("epochs").get<int>();
   c.batch = j.at("batch").get<int>();
   c.optimizer = j.at("optimizer").get<std::string>() == "sgd" ? Optimizer::kSgd : Optimizer::kAdam;
@@ -133,9 +136,10 @@ std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoc
   return order;
 }
 
-// Loss of one head over a batch; unlabelled samples (-1) do not count. `weights` per class.
+// Loss of one head over a batch; unlabelled samples (-1) do not count. `weights` per class;
+// `smoothing` mixes the one-hot target with the uniform one (cross-entropy only).
 torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Tensor& target,
-                        const torch::Tensor& weights) {
+                        const torch::Tensor& weights, double smoothing = 0.0) {
   const torch::Tensor mask = target.ge(0);
   if (mask.sum().item<std::int64_t>() == 0) return torch::zeros({});
   const torch::Tensor safe = target.clamp_min(0);
@@ -146,7 +150,9 @@ torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Ten
     const torch::Tensor onehot = torch::one_hot(safe, logits.size(1)).to(torch::kFloat32);
     per_sample = (torch::softmax(logits, 1) - onehot).pow(2).mean(1);
   } else {
-    per_sample = -torch::log_softmax(logits, 1).gather(1, safe.unsqueeze(1)).squeeze(1);
+    const torch::Tensor log_p = torch::log_softmax(logits, 1);
+    per_sample = -log_p.gather(1, safe.unsqueeze(1)).squeeze(1);
+    if (smoothing > 0.0) per_sample = (1.0 - smoothing) * per_sample - smoothing * log_p.mean(1);
   }
   const torch::Tensor total = w.sum();
   // Every labelled sample of the batch is of a class absent from training (weight 0).
@@ -198,9 +204,10 @@ PassResult evaluate_pass(PolicyNet& net, Arch arch, const std::vector<cv::Mat>& 
   std::size_t n = 0;
   std::vector<std::size_t> correct(heads, 0), labelled(heads, 0);
   const int s = inputs.empty() ? 0 : inputs[0].rows;
+  const int c = inputs.empty() ? 0 : inputs[0].channels();
   while (pf.next(b)) {
     const auto count = static_cast<std::int64_t>(b.rows.size());
-    const auto x = torch::from_blob(b.inputs.data(), {count, 3, s, s}, torch::kFloat32);
+    const auto x = torch::from_blob(b.inputs.data(), {count, c, s, s}, torch::kFloat32);
     const auto logits = net->forward(x);
     torch::Tensor loss = torch::zeros({});
     for (std::size_t h = 0; h < heads; ++h) {
@@ -283,12 +290,15 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
     cfg.epochs = cfg_in.epochs > 0 ? cfg_in.epochs : cfg.epochs;
     cfg.threads = cfg_in.threads;
   }
+  cfg.input_size = cfg.effective_input_size(data.native_side);  // recorded resolved
   cfg.validate();
   if (data.heads.empty()) throw std::runtime_error("the data set has no label head");
   for (const auto& h : data.heads) {
     if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");
   }
   const int size = cfg.effective_input_size();
+  // The paper's reference design takes RGB; fast takes what the data has (grey stays grey).
+  const int channels = cfg.arch == Arch::kPaper ? 3 : data.channels;
   const int threads = cfg.effective_threads();
   // Debian's LibTorch starts with one thread unless told otherwise.
   at::set_num_threads(threads);
@@ -296,11 +306,16 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   ModelInfo info;
   info.arch = cfg.arch;
   info.input_size = size;
+  info.channels = channels;
   info.roi_margin = cfg.roi_margin;
   info.roi = data.roi;
   info.heads = data.heads;
   if (resume) {
     const ModelInfo stored = detail::checkpoint_model_info(state.dump(), checkpoint.string());
+    if (stored.channels != channels) {
+      throw std::runtime_error("'" + checkpoint.string() + "' was trained on " + std::to_string(stored.channels) +
+                               "-channel input; this data set gives " + std::to_string(channels));
+    }
     if (stored.heads != data.heads) {
       throw std::runtime_error("'" + checkpoint.string() + "' was trained on other heads or class names than this data set");
     }
@@ -321,7 +336,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   };
   std::vector<std::size_t> all = split.train;
   all.insert(all.end(), split.val.begin(), split.val.end());
-  std::vector<cv::Mat> decoded = load_inputs(data, all, size, cfg.roi_margin, threads, decode_progress);
+  std::vector<cv::Mat> decoded = load_inputs(data, all, size, cfg.roi_margin, threads, decode_progress, channels);
   const std::vector<cv::Mat> train_inputs(decoded.begin(), decoded.begin() + static_cast<long>(split.train.size()));
   const std::vector<cv::Mat> val_inputs(decoded.begin() + static_cast<long>(split.train.size()), decoded.end());
   decoded.clear();
@@ -343,7 +358,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
 
   // ---- network, optimiser, state ----
   torch::manual_seed(cfg.seed);
-  PolicyNet net(cfg.arch, size, data.heads);
+  PolicyNet net(cfg.arch, size, data.heads, channels);
   auto optimizer = make_optimizer(net, cfg);
   TrainResult result;
   result.parameters = detail::count_parameters(net);
@@ -388,13 +403,13 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
       std::vector<std::size_t> correct(data.heads.size(), 0), labelled(data.heads.size(), 0);
       while (pf.next(b)) {
         const auto count = static_cast<std::int64_t>(b.rows.size());
-        const auto x = torch::from_blob(b.inputs.data(), {count, 3, size, size}, torch::kFloat32);
+        const auto x = torch::from_blob(b.inputs.data(), {count, channels, size, size}, torch::kFloat32);
         optimizer->zero_grad();
         const auto logits = net->forward(x);
         torch::Tensor loss = torch::zeros({});
         for (std::size_t h = 0; h < data.heads.size(); ++h) {
           const auto target = batch_targets(train_labels, h, b.rows);
-          loss = loss + head_loss(cfg.arch, logits[h], target, weights[h]);
+          loss = loss + head_loss(cfg.arch, logits[h], target, weights[h], cfg.label_smoothing);
           const auto pred = logits[h].argmax(1);
           labelled[h] += static_cast<std::size_t>(target.ge(0).sum().item<std::int64_t>());
           correct[h] += static_cast<std::size_t>(pred.eq(target).sum().item<std::int64_t>());
@@ -531,7 +546,7 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
 void export_checkpoint(const fs::path& checkpoint, const fs::path& out_dir) {
   const std::string state = detail::read_checkpoint_state(checkpoint);
   const ModelInfo info = detail::checkpoint_model_info(state, checkpoint.string());
-  PolicyNet net(info.arch, info.input_size, info.heads);
+  PolicyNet net(info.arch, info.input_size, info.heads, info.channels);
   detail::load_checkpoint(checkpoint, net, nullptr);
   net->eval();
   fs::create_directories(out_dir);

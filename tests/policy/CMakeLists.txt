@@ -6,3 +6,6 @@ vbc_add_gtest(policy cli LIBS vbc::policy nlohmann_json::nlohmann_json LABELS in
 add_dependencies(test_policy_cli vbc)
 vbc_add_gtest(policy phase_filter LIBS vbc::policy LABELS unit)
 vbc_add_gtest(policy palette_transfer LIBS vbc::policy LABELS unit TIMEOUT 300)
+vbc_add_gtest(policy idx LIBS vbc::policy ZLIB::ZLIB LABELS unit)
+vbc_add_gtest(policy baselines LIBS vbc::policy LABELS unit)
+vbc_add_gtest(policy grey LIBS vbc::policy ZLIB::ZLIB nlohmann_json::nlohmann_json LABELS unit TIMEOUT 300)

@@ -286,7 +286,7 @@ void write_cifar_batch(const fs::path& file, std::size_t records) {
 TEST(Cifar10, DecodesTheOfficialBinaryLayout) {
   TempDir dir("cifar_ok");
   write_cifar_batch(dir.path / "test_batch.bin", 10000);
-  const Dataset data = read_cifar10(dir.path, Cifar10Part::kTest);
+  const Dataset data = read_cifar10(dir.path, DataPart::kTest);
   ASSERT_EQ(data.samples.size(), 10000U);
   EXPECT_EQ(data.heads[0].classes[3], "cat");
   EXPECT_EQ(data.samples[1234].labels, std::vector<int>{4});
@@ -297,9 +297,9 @@ TEST(Cifar10, DecodesTheOfficialBinaryLayout) {
 TEST(Cifar10, WrongLengthOrMissingBatchIsRejected) {
   TempDir dir("cifar_bad");
   write_cifar_batch(dir.path / "test_batch.bin", 9999);
-  EXPECT_THAT([&] { read_cifar10(dir.path, Cifar10Part::kTest); },
+  EXPECT_THAT([&] { read_cifar10(dir.path, DataPart::kTest); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("expected 30730000")));
-  EXPECT_THAT([&] { read_cifar10(dir.path, Cifar10Part::kTrain); },
+  EXPECT_THAT([&] { read_cifar10(dir.path, DataPart::kTrain); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("data_batch_1.bin")));
 }
 

@@ -46,7 +46,7 @@ TEST(Normalisation, MeanAndStdPerChannelInRgbOrder) {
   EXPECT_NEAR(n.std[1], 0.5, 1e-6);
   EXPECT_NEAR(n.std[0], 1e-3, 1e-7);   // clamped
   std::vector<float> planes(3 * 16);
-  to_planar_rgb(b, n, planes.data());
+  to_planar(b, n, planes.data());
   EXPECT_NEAR(planes[0], (0.2 - 0.2) / 1e-3, 1e-3);      // R plane
   EXPECT_NEAR(planes[16], (1.0 - 0.5) / 0.5, 1e-6);      // G plane
   EXPECT_NEAR(planes[32], 0.0, 1e-6);                     // B plane

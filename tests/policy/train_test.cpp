@@ -59,7 +59,7 @@ TEST(Train, FastPresetReaches95PercentOnHeldOutShapes) {
   std::vector<cv::Mat> crops;
   for (int i = 0; i < 4; ++i) crops.push_back(cv::imread((dir.path / "test" / "circle" / (std::to_string(i) + ".png")).string()));
   std::vector<float> planar(4 * 3 * 32 * 32);
-  for (int i = 0; i < 4; ++i) to_planar_rgb(crops[i], model.info().norm, planar.data() + i * 3 * 32 * 32);
+  for (int i = 0; i < 4; ++i) to_planar(crops[i], model.info().norm, planar.data() + i * 3 * 32 * 32);
   const auto a = torch_net.predict_planar(planar, 4);
   const auto b = model.predict(crops);
   EXPECT_LE(cv::norm(a[0], b[0], cv::NORM_INF), 1e-4);

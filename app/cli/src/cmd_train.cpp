@@ -104,7 +104,9 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--data", o->data, "data set folder")->required();
   add_format_option(*cmd, o->format);
   cmd->add_option("--arch", o->arch, "fast (default) or paper")->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
-  cmd->add_option("--input-size", o->cfg.input_size, "network input side in pixels (default: fast 96, paper 480)");
+  cmd->add_option("--input-size", o->cfg.input_size,
+                  "network input side in pixels (default: still images their own side, rounded up to a "
+                  "multiple of 8 (fast) or 4 (paper); video crops fast 96, paper 480)");
   cmd->add_option("--epochs", o->epochs, "epochs in total (default 20; with --resume the checkpoint's)");
   cmd->add_option("--batch", o->cfg.batch, "batch size")->capture_default_str();
   cmd->add_option("--lr", o->cfg.lr, "initial learning rate")->capture_default_str();
@@ -123,6 +125,12 @@ void add_train_command(CLI::App& root, CommandBody& body) {
                   "augmentation: turn each crop's hue by up to this many degrees (180: any colour, "
                   "so classes are told by shape)")
       ->check(CLI::Range(0.0, 180.0))->capture_default_str();
+  cmd->add_option("--flip", o->cfg.augment.flip_probability,
+                  "augmentation: probability of a left-right mirror image (for classes a mirror does not change)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--label-smoothing", o->cfg.label_smoothing,
+                  "cross-entropy target (1 - e) one-hot + e uniform (fast preset)")
+      ->check(CLI::Range(0.0, 0.99))->capture_default_str();
   cmd->add_flag("--no-balance", o->no_balance, "no class-balancing loss weights");
   cmd->add_option("--threads", o->cfg.threads, "CPU threads (0 = all)")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "continue from the checkpoint of --out (or of an interrupted run)");

@@ -13,8 +13,8 @@ void add_policy_commands(CLI::App& root, CommandBody& body) {
 }
 
 CLI::Option* add_format_option(CLI::App& cmd, std::string& format) {
-  return cmd.add_option("--format", format, "episodes, imagefolder or cifar10 (default: detected)")
-      ->check(CLI::IsMember({"episodes", "imagefolder", "cifar10"}));
+  return cmd.add_option("--format", format, "episodes, imagefolder, cifar10 or idx (MNIST's format) (default: detected)")
+      ->check(CLI::IsMember({"episodes", "imagefolder", "cifar10", "idx"}));
 }
 
 policy::DataFormat resolve_data_format(const fs::path& root, const std::string& format) {
@@ -23,6 +23,10 @@ policy::DataFormat resolve_data_format(const fs::path& root, const std::string& 
   if (fs::exists(root / "dataset.json")) return policy::DataFormat::kEpisodes;
   if (fs::exists(root / "data_batch_1.bin") || fs::exists(root / "test_batch.bin")) {
     return policy::DataFormat::kCifar10;
+  }
+  for (const auto& e : fs::directory_iterator(root)) {
+    const std::string name = e.path().filename().string();
+    if (name.find("idx3-ubyte") != std::string::npos) return policy::DataFormat::kIdx;
   }
   return policy::DataFormat::kImageFolder;
 }

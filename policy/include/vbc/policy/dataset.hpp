@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Labelled image data sets for behaviour cloning: the episode dataset of DESIGN.md, an
-/// ImageFolder and CIFAR-10's official binary batches, all read into one Dataset (a list of
+/// ImageFolder, CIFAR-10's official binary batches and MNIST's IDX files, all read into one
+/// Dataset (a list of
 /// samples that say where their pixels are and what their labels are). Pixels are decoded
 /// later, on several threads, by loader.hpp.
 
@@ -89,23 +90,30 @@ struct Sample {
 
 /// A labelled data set.
 struct Dataset {
-  std::string format;                 ///< "episodes", "imagefolder" or "cifar10"
+  std::string format;                 ///< "episodes", "imagefolder", "cifar10" or "idx"
   std::string roi = "object_box";     ///< episodes: DatasetInfo::roi
   std::filesystem::path root;
   std::vector<HeadSpec> heads;        ///< the heads present, object first
   std::vector<Sample> samples;
-  std::vector<cv::Mat> images;        ///< in-memory images (CIFAR-10), BGR 8-bit
+  std::vector<cv::Mat> images;        ///< in-memory images (CIFAR-10 BGR, IDX grey), 8-bit
+  /// Colour channels of the pixels: 1 (grey: IDX, grey image files) or 3 (colour).
+  int channels = 3;
+  /// Side of the (square or not) still images in pixels, max(width, height), when every
+  /// image of the set has the same size (IDX, CIFAR-10, the first file of an ImageFolder);
+  /// 0 for videos (episode crops). Default input sizes follow it (PolicyConfig).
+  int native_side = 0;
   /// Index of the head called `name`, or -1.
   int head_index(const std::string& name) const;
 };
 
 /// How a data set is stored on disk.
-enum class DataFormat { kEpisodes, kImageFolder, kCifar10 };
-/// @throws std::invalid_argument for a name other than episodes, imagefolder, cifar10.
+enum class DataFormat { kEpisodes, kImageFolder, kCifar10, kIdx };
+/// @throws std::invalid_argument for a name other than episodes, imagefolder, cifar10, idx.
 DataFormat parse_data_format(const std::string& name);
 
-/// Which CIFAR-10 batches to read: data_batch_1..5 or test_batch.
-enum class Cifar10Part { kTrain, kTest };
+/// Which part of a set shipped as training and test files to read (CIFAR-10: data_batch_1..5
+/// or test_batch; IDX: train-* or t10k-*/test-*). Folder formats have one part.
+enum class DataPart { kTrain, kTest };
 
 /// Reads `dataset.json`. @throws std::runtime_error naming the file and the bad field.
 DatasetInfo read_dataset_info(const std::filesystem::path& root);
@@ -135,10 +143,18 @@ Dataset read_image_folder(const std::filesystem::path& root);
 /// CIFAR-10's official binary batches (10000 records of 1 + 3072 bytes each), decoded into
 /// memory; class names from batches.meta.txt when present. Each image is its own group.
 /// @throws std::runtime_error for a missing batch or a file of the wrong length.
-Dataset read_cifar10(const std::filesystem::path& root, Cifar10Part part);
-/// Dispatches on `format`; CIFAR-10 reads the training batches unless `cifar_test`.
+Dataset read_cifar10(const std::filesystem::path& root, DataPart part);
+/// MNIST's IDX files in `root` (MNIST, Fashion-MNIST, KMNIST, EMNIST):
+/// `[prefix]train-images-idx3-ubyte[.gz]` with `[prefix]train-labels-idx1-ubyte[.gz]`, or for
+/// the test part `t10k-` (or `test-`) ones; `.` may stand for the `-` before `idx`. Unsigned
+/// byte images (N x rows x cols), one label byte each, decoded into memory as grey images.
+/// Class names from `classes.txt` (one per line) when present, else the label values.
+/// @throws std::runtime_error for missing, ambiguous, truncated or mismatched files, naming
+/// the file and what is wrong.
+Dataset read_idx(const std::filesystem::path& root, DataPart part);
+/// Dispatches on `format`; two-part formats (CIFAR-10, IDX) read `part`.
 Dataset read_dataset(const std::filesystem::path& root, DataFormat format,
-                     bool cifar_test = false);
+                     DataPart part = DataPart::kTrain);
 
 /// Sample indices of a train/validation split.
 struct Split {

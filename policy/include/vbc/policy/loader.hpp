@@ -24,15 +24,15 @@ namespace vbc::policy {
 using LoadProgress = std::function<void(std::size_t, std::size_t)>;
 
 /// Decodes, crops (ROI + margin) and resizes `data.samples[indices[i]]` into element i of the
-/// result (size x size BGR 8-bit) on `threads` threads. Videos are read sequentially, one
+/// result (size x size 8-bit, BGR or with `channels` 1 grey) on `threads` threads. Videos are read sequentially, one
 /// file per thread at a time (cv::VideoCapture).
 /// @throws std::runtime_error naming the file for an unreadable image, a video shorter than
 /// its labels (truncated), or images of mixed sizes or channel counts in one data set.
 std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::size_t>& indices,
                                  int size, double margin, int threads,
-                                 const LoadProgress& progress = {});
+                                 const LoadProgress& progress = {}, int channels = 3);
 
-/// One normalised batch: `inputs` holds count x 3 x size x size floats, `rows` the positions
+/// One normalised batch: `inputs` holds count x C x size x size floats, `rows` the positions
 /// (into the epoch order's source vector) of its samples.
 struct Batch {
   std::vector<float> inputs;

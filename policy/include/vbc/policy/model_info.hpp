@@ -16,6 +16,9 @@ namespace vbc::policy {
 struct ModelInfo {
   Arch arch = Arch::kFast;
   int input_size = 96;
+  /// Input planes: 3 (RGB, the default and the paper preset's) or 1 (grey: a fast model
+  /// trained on grey images). Inference converts other inputs (model.json "channels").
+  int channels = 3;
   double roi_margin = 0.15;
   /// The region its training crops framed (DatasetInfo::roi): "object_window" or
   /// "object_box"; users of the model cut the same (model.json "roi", default object_box).
@@ -33,8 +36,10 @@ ModelInfo read_model_info(const std::filesystem::path& dir);
 /// The JSON text of model.json.
 std::string model_info_json(const ModelInfo& info);
 
-/// Parameters of a network: the paper preset has 9*3*32+32 + 9*32*64+64 +
-/// (input/4)^2*64*128+128 + sum_h (128*K_h+K_h), i.e. 545,098 at 32x32 with one 10-class head.
-std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes);
+/// Parameters of a network: the paper preset has 9*C*32+32 + 9*32*64+64 +
+/// (input/4)^2*64*128+128 + sum_h (128*K_h+K_h), i.e. 545,098 at 32x32 RGB (C = 3) with one
+/// 10-class head.
+std::size_t parameter_count(Arch arch, int input_size, const std::vector<int>& head_classes,
+                            int channels = 3);
 
 }  // namespace vbc::policy

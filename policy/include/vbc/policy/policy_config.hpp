@@ -32,6 +32,9 @@ struct AugmentConfig {
   /// 180 draws any hue, so the object head must tell classes by shape: for objects whose
   /// colours differ from the demonstrations' (sort3_variant).
   double hue_deg = 0.0;
+  /// Probability of a left-right mirror image: for classes that a mirror does not change
+  /// (clothes, fruit, tools seen from above), not for text or handed objects.
+  double flip_probability = 0.0;
 };
 
 enum class Optimizer { kAdam, kSgd };
@@ -44,7 +47,9 @@ enum class LrSchedule {
 struct PolicyConfig {
   // Model.
   Arch arch = Arch::kFast;
-  /// Side of the square network input in pixels; 0 = the preset's default (fast 96,
+  /// Side of the square network input in pixels; 0 = follow the data: still images of one
+  /// size (IDX, CIFAR-10, an ImageFolder) their side rounded up to a multiple of 8 (fast) or
+  /// 4 (paper), at most the preset's default; video crops the preset's default (fast 96,
   /// paper 480). Must be a multiple of 8 (fast) or 4 (paper).
   int input_size = 0;
   /// Margin added on each side of the object's ROI before cropping, as a fraction of the
@@ -64,12 +69,15 @@ struct PolicyConfig {
   int lr_step_epochs = 10;        ///< kStep only
   bool balance_classes = true;    ///< loss weights inversely proportional to class frequency
   int early_stop_patience = 5;    ///< epochs without validation-loss improvement; 0 = off
+  /// Cross-entropy against (1 - e) one-hot + e uniform (fast only; paper keeps its MSE).
+  double label_smoothing = 0.0;
   double val_fraction = 0.2;      ///< fraction of episodes (groups) held out for validation
   std::uint64_t seed = 1;         ///< drives initialisation, split, shuffling, augmentation
   int threads = 0;                ///< CPU threads for LibTorch and the loader; 0 = all
 
-  /// The effective input size (resolves 0 to the preset default).
-  int effective_input_size() const;
+  /// The effective input size: input_size, or for 0 the size that follows `native_side`
+  /// (Dataset::native_side; 0 = video crops: the preset default).
+  int effective_input_size(int native_side = 0) const;
   /// The effective thread count (resolves 0 to std::thread::hardware_concurrency()).
   int effective_threads() const;
 

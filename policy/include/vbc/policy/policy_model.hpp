@@ -30,12 +30,14 @@ class PolicyModel {
   /// model's margin, resized to its input size (crop_to_input()).
   cv::Mat crop(const cv::Mat& frame_bgr, const cv::Rect& roi_px) const;
 
-  /// Per-head probabilities for `crops` (BGR 8-bit; resized to the input size if needed):
+  /// Per-head probabilities for `crops` (BGR or grey 8-bit; converted to the model's
+  /// channels and resized to its input size where they differ; callers warn once when the
+  /// channels differ, see ModelInfo::channels):
   /// element h is an N x K_h CV_32F matrix whose rows sum to 1, in the order of info().heads.
   /// @throws std::invalid_argument for an empty or non-8-bit crop.
   std::vector<cv::Mat> predict(const std::vector<cv::Mat>& crops);
 
-  /// Runs on already normalised planar input (N x 3 x S x S floats), for parity checks.
+  /// Runs on already normalised planar input (N x C x S x S floats), for parity checks.
   std::vector<cv::Mat> predict_planar(const std::vector<float>& planar, int count);
 
  private:
