@@ -34,6 +34,30 @@ Dataset read_dataset(const std::filesystem::path& root, DataFormat format, DataP
   throw std::invalid_argument("read_dataset: bad format");
 }
 
+std::vector<std::size_t> first_per_class(const Dataset& data, std::size_t per_class) {
+  std::vector<std::size_t> out;
+  std::vector<std::size_t> taken(data.heads.empty() ? 0 : data.heads[0].classes.size(), 0);
+  for (std::size_t i = 0; i < data.samples.size(); ++i) {
+    if (per_class == 0 || data.heads.empty()) {
+      out.push_back(i);
+      continue;
+    }
+    const auto& labels = data.samples[i].labels;
+    const int label = labels.empty() ? -1 : labels[0];
+    if (label < 0 || taken[static_cast<std::size_t>(label)] >= per_class) continue;
+    ++taken[static_cast<std::size_t>(label)];
+    out.push_back(i);
+  }
+  return out;
+}
+
+Dataset subset(const Dataset& data, const std::vector<std::size_t>& indices) {
+  Dataset out = data;
+  out.samples.clear();
+  for (std::size_t i : indices) out.samples.push_back(data.samples.at(i));
+  return out;
+}
+
 Split split_by_group(const Dataset& data, double val_fraction, std::uint64_t seed) {
   std::set<int> distinct;
   for (const auto& s : data.samples) distinct.insert(s.group);

@@ -43,7 +43,7 @@ json config_to_json(const PolicyConfig& c) {
           {"schedule", c.schedule == LrSchedule::kCosine ? "cosine" : (c.schedule == LrSchedule::kStep ? "step" : "constant")},
           {"lr_step_epochs", c.lr_step_epochs}, {"balance_classes", c.balance_classes},
           {"early_stop_patience", c.early_stop_patience}, {"label_smoothing", c.label_smoothing},
-          {"val_fraction", c.val_fraction},
+          {"val_fraction", c.val_fraction}, {"max_per_class", c.max_per_class},
           {"seed", c.seed}};
 }
 
@@ -74,6 +74,7 @@ PolicyConfig config_from_json(const json& j) {
   c.balance_classes = j.at("balance_classes").get<bool>();
   c.early_stop_patience = j.at("early_stop_patience").get<int>();
   c.val_fraction = j.at("val_fraction").get<double>();
+  c.max_per_class = j.value("max_per_class", std::size_t{0});
   c.seed = j.at("seed").get<std::uint64_t>();
   return c;
 }
@@ -112,6 +113,12 @@ std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts
     if (counts[c]) w[c] = static_cast<float>(n) / static_cast<float>(counts.size() * counts[c]);
   }
   return w;
+}
+
+int training_threads(int threads, int input_size, int batch) {
+  constexpr long kPixelsPerThread = 64 * 1024;  // input pixels of a batch worth a second thread
+  const long pixels = static_cast<long>(input_size) * input_size * batch;
+  return pixels < kPixelsPerThread ? 1 : threads;
 }
 
 double learning_rate(const PolicyConfig& c, int epoch0) {
@@ -264,7 +271,7 @@ void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& inf
 
 }  // namespace
 
-TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::path& out_dir, bool resume,
+TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs::path& out_dir, bool resume,
                   const TrainCallback& progress) {
   PolicyConfig cfg = cfg_in;
   fs::path out = out_dir;
@@ -290,8 +297,9 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
     cfg.epochs = cfg_in.epochs > 0 ? cfg_in.epochs : cfg.epochs;
     cfg.threads = cfg_in.threads;
   }
-  cfg.input_size = cfg.effective_input_size(data.native_side);  // recorded resolved
+  cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
   cfg.validate();
+  const Dataset data = cfg.max_per_class ? subset(all_data, first_per_class(all_data, cfg.max_per_class)) : all_data;
   if (data.heads.empty()) throw std::runtime_error("the data set has no label head");
   for (const auto& h : data.heads) {
     if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");
@@ -300,8 +308,11 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg_in, const fs::pat
   // The paper's reference design takes RGB; fast takes what the data has (grey stays grey).
   const int channels = cfg.arch == Arch::kPaper ? 3 : data.channels;
   const int threads = cfg.effective_threads();
-  // Debian's LibTorch starts with one thread unless told otherwise.
-  at::set_num_threads(threads);
+  // Debian's LibTorch starts with one thread unless told otherwise. Batches of small inputs
+  // are the exception: a second thread's synchronisation costs more than it computes (fast,
+  // 32x32 grey, batch 32: 2,690 images/s on one thread, 1,435 on two; 64x64: 202 and 444;
+  // BENCHMARKS.md), so they train on one while decoding keeps every thread.
+  at::set_num_threads(training_threads(threads, size, cfg.batch));
 
   ModelInfo info;
   info.arch = cfg.arch;

@@ -327,5 +327,20 @@ TEST(Split, ByEpisodeWithAFixedSeed) {
   EXPECT_EQ(counts[0][0] + counts[0][1], a.train.size());
 }
 
+TEST(Subset, FirstSamplesOfEachClassInOrder) {
+  Dataset data;
+  data.heads = {{kObjectHead, {"a", "b", "c"}}};
+  const std::vector<int> labels = {0, 1, 0, -1, 0, 1, 2, 0};
+  for (std::size_t i = 0; i < labels.size(); ++i) data.samples.push_back({static_cast<int>(i), "", -1, -1, {}, {labels[i]}});
+  // Two of each class: a at 0 and 2, b at 1 and 5, c at 6; the unlabelled sample 3 is dropped.
+  EXPECT_EQ(first_per_class(data, 2), (std::vector<std::size_t>{0, 1, 2, 5, 6}));
+  EXPECT_EQ(first_per_class(data, 0).size(), labels.size());  // 0: everything, unlabelled too
+  const Dataset sub = subset(data, {6, 1});
+  ASSERT_EQ(sub.samples.size(), 2U);
+  EXPECT_EQ(sub.samples[0].labels[0], 2);
+  EXPECT_EQ(sub.samples[1].group, 1);
+  EXPECT_EQ(sub.heads, data.heads);
+}
+
 }  // namespace
 }  // namespace vbc::policy

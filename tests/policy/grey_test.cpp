@@ -55,6 +55,13 @@ TEST(InputSize, FollowsStillImagesAndKeepsThePresetForVideo) {
   EXPECT_EQ(fast.effective_input_size(28), 64);  // asked for: kept
 }
 
+TEST(TrainingThreads, OneForBatchesOfSmallInputs) {
+  EXPECT_EQ(training_threads(2, 32, 32), 1);   // 32,768 pixels a batch
+  EXPECT_EQ(training_threads(2, 32, 64), 2);   // 65,536
+  EXPECT_EQ(training_threads(2, 64, 32), 2);
+  EXPECT_EQ(training_threads(4, 96, 8), 4);
+}
+
 TEST(Grey, IdxShapesTrainAOneChannelModelEndToEnd) {
   TempDir dir("grey_e2e");
   write_grey_shapes(dir.path, "train", 80, 1);
@@ -98,6 +105,18 @@ TEST(Grey, IdxShapesTrainAOneChannelModelEndToEnd) {
     colour.push_back(bgr);
   }
   EXPECT_LE(cv::norm(model.predict(colour)[0], model.predict(crops)[0], cv::NORM_INF), 1e-5);
+}
+
+TEST(Grey, MaxPerClassTrainsOnTheFirstImagesOfEachClass) {
+  TempDir dir("grey_limit");
+  write_grey_shapes(dir.path, "train", 30, 4);
+  PolicyConfig cfg = testing::small_fast_config();
+  cfg.epochs = 1;
+  cfg.max_per_class = 10;
+  const TrainResult r = train(read_idx(dir.path, DataPart::kTrain), cfg, dir.path / "model", false);
+  EXPECT_EQ(r.train_samples + r.val_samples, 30U);
+  std::ifstream metrics(dir.path / "model" / "metrics.json");
+  EXPECT_EQ(nlohmann::json::parse(metrics)["config"]["max_per_class"], 10);
 }
 
 TEST(Grey, PaperPresetTakesRgbAndAColourModelTakesGrey) {

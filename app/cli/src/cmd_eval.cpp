@@ -39,12 +39,14 @@ nlohmann::json report_json(const policy::HeadReport& r) {
 std::vector<std::size_t> training_split(const policy::Dataset& train, const fs::path& model_dir) {
   double val_fraction = 0.0;
   std::uint64_t seed = 1;
+  std::size_t max_per_class = 0;
   const fs::path metrics = model_dir / "metrics.json";
   if (fs::is_regular_file(metrics)) {
     try {
       const auto j = nlohmann::json::parse(common::read_text(metrics)).at("config");
       val_fraction = j.at("val_fraction").get<double>();
       seed = j.at("seed").get<std::uint64_t>();
+      max_per_class = j.value("max_per_class", std::size_t{0});
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error("'" + metrics.string() + "': no training split recorded (" + e.what() + ")");
     }
@@ -52,7 +54,13 @@ std::vector<std::size_t> training_split(const policy::Dataset& train, const fs::
     spdlog::warn("eval --baseline: '{}' has no metrics.json; the baselines fit every sample of the training data",
                  model_dir.string());
   }
-  return policy::split_by_group(train, val_fraction, seed).train;
+  // Split the same subset as training did, then name its samples by their place in `train`.
+  const std::vector<std::size_t> kept = policy::first_per_class(train, max_per_class);
+  std::vector<std::size_t> out;
+  for (std::size_t k : policy::split_by_group(policy::subset(train, kept), val_fraction, seed).train) {
+    out.push_back(kept[k]);
+  }
+  return out;
 }
 
 std::vector<policy::BaselineResult> run_baselines(const EvalOptions& o, policy::DataFormat test_format,

@@ -112,6 +112,8 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--lr", o->cfg.lr, "initial learning rate")->capture_default_str();
   cmd->add_option("--seed", o->cfg.seed, "seed of initialisation, split, shuffling, augmentation")->capture_default_str();
   cmd->add_option("--val-fraction", o->cfg.val_fraction, "fraction of episodes held out for validation")->capture_default_str();
+  cmd->add_option("--max-per-class", o->cfg.max_per_class,
+                  "train on the first N samples of each object class only (0 = all)")->capture_default_str();
   cmd->add_option("--optimizer", o->optimizer, "adam or sgd")->check(CLI::IsMember({"adam", "sgd"}))->capture_default_str();
   cmd->add_option("--weight-decay", o->cfg.weight_decay, "L2 weight decay")->capture_default_str();
   cmd->add_option("--schedule", o->schedule, "learning-rate schedule: cosine, step or constant")
@@ -125,6 +127,10 @@ void add_train_command(CLI::App& root, CommandBody& body) {
                   "augmentation: turn each crop's hue by up to this many degrees (180: any colour, "
                   "so classes are told by shape)")
       ->check(CLI::Range(0.0, 180.0))->capture_default_str();
+  cmd->add_option("--shift", o->cfg.augment.shift_px, "augmentation: largest shift in pixels of the network input")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--rotation", o->cfg.augment.rotation_deg, "augmentation: largest rotation in degrees")
+      ->check(CLI::Range(0.0, 45.0))->capture_default_str();
   cmd->add_option("--flip", o->cfg.augment.flip_probability,
                   "augmentation: probability of a left-right mirror image (for classes a mirror does not change)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();

@@ -156,6 +156,12 @@ Dataset read_idx(const std::filesystem::path& root, DataPart part);
 Dataset read_dataset(const std::filesystem::path& root, DataFormat format,
                      DataPart part = DataPart::kTrain);
 
+/// Indices of the first `per_class` samples of each class of the first head, ascending
+/// (samples unlabelled there are dropped); every index when per_class is 0.
+std::vector<std::size_t> first_per_class(const Dataset& data, std::size_t per_class);
+/// `data` with only the samples at `indices`, in that order (in-memory images shared).
+Dataset subset(const Dataset& data, const std::vector<std::size_t>& indices);
+
 /// Sample indices of a train/validation split.
 struct Split {
   std::vector<std::size_t> train;

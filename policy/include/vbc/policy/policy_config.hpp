@@ -72,6 +72,9 @@ struct PolicyConfig {
   /// Cross-entropy against (1 - e) one-hot + e uniform (fast only; paper keeps its MSE).
   double label_smoothing = 0.0;
   double val_fraction = 0.2;      ///< fraction of episodes (groups) held out for validation
+  /// Train on the first this many samples of each object class only (limit_per_class());
+  /// 0 = all. For learning curves and small-data experiments such as the paper's ~500 images.
+  std::size_t max_per_class = 0;
   std::uint64_t seed = 1;         ///< drives initialisation, split, shuffling, augmentation
   int threads = 0;                ///< CPU threads for LibTorch and the loader; 0 = all
 
