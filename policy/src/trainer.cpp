@@ -1,6 +1,7 @@
 // The training loop (LibTorch), its checkpoint and resume, and the model directory.
 #include "vbc/policy/trainer.hpp"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -115,12 +116,6 @@ std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts
   return w;
 }
 
-int training_threads(int threads, int input_size, int batch) {
-  constexpr long kPixelsPerThread = 64 * 1024;  // input pixels of a batch worth a second thread
-  const long pixels = static_cast<long>(input_size) * input_size * batch;
-  return pixels < kPixelsPerThread ? 1 : threads;
-}
-
 double learning_rate(const PolicyConfig& c, int epoch0) {
   switch (c.schedule) {
     case LrSchedule::kConstant: return c.lr;
@@ -134,6 +129,17 @@ double learning_rate(const PolicyConfig& c, int epoch0) {
 }
 
 namespace {
+
+// Every batch allocates and frees the same tensors. glibc hands blocks above its mmap
+// threshold (128 KiB at first) straight back to the kernel and trims the heap top, so each
+// batch paid for fresh zeroed pages: 30 % of training's CPU went to the kernel, and the fast
+// preset on 28x28 photographs ran at 900 instead of 2,700 images/s (BENCHMARKS.md). Keeping
+// freed memory in the process costs only the peak it already had.
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);  // glibc's largest on 64-bit
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+}
 
 std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoch) {
   std::vector<std::size_t> order(n);
@@ -308,11 +314,12 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   // The paper's reference design takes RGB; fast takes what the data has (grey stays grey).
   const int channels = cfg.arch == Arch::kPaper ? 3 : data.channels;
   const int threads = cfg.effective_threads();
-  // Debian's LibTorch starts with one thread unless told otherwise. Batches of small inputs
-  // are the exception: a second thread's synchronisation costs more than it computes (fast,
-  // 32x32 grey, batch 32: 2,690 images/s on one thread, 1,435 on two; 64x64: 202 and 444;
-  // BENCHMARKS.md), so they train on one while decoding keeps every thread.
-  at::set_num_threads(training_threads(threads, size, cfg.batch));
+  // Debian's LibTorch starts with one thread unless told otherwise.
+  at::set_num_threads(threads);
+  keep_freed_memory();
+  // Denormal floats (weights and gradients decaying towards zero) cost many times a normal
+  // float's arithmetic on x86; flushing them to zero changes no figure that matters.
+  at::globalContext().setFlushDenormal(true);
 
   ModelInfo info;
   info.arch = cfg.arch;

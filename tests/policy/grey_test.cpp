@@ -55,13 +55,6 @@ TEST(InputSize, FollowsStillImagesAndKeepsThePresetForVideo) {
   EXPECT_EQ(fast.effective_input_size(28), 64);  // asked for: kept
 }
 
-TEST(TrainingThreads, OneForBatchesOfSmallInputs) {
-  EXPECT_EQ(training_threads(2, 32, 32), 1);   // 32,768 pixels a batch
-  EXPECT_EQ(training_threads(2, 32, 64), 2);   // 65,536
-  EXPECT_EQ(training_threads(2, 64, 32), 2);
-  EXPECT_EQ(training_threads(4, 96, 8), 4);
-}
-
 TEST(Grey, IdxShapesTrainAOneChannelModelEndToEnd) {
   TempDir dir("grey_e2e");
   write_grey_shapes(dir.path, "train", 80, 1);

@@ -67,10 +67,6 @@ TrainResult train(const Dataset& data, const PolicyConfig& cfg,
 /// the number of classes), so every class weighs the same in the loss; 0 for an empty class.
 std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts);
 
-/// LibTorch's intra-op threads for training: `threads`, or 1 when a batch holds fewer than
-/// 65,536 input pixels (32x32 at batch 32 and below), where a second thread slows it down.
-int training_threads(int threads, int input_size, int batch);
-
 /// The learning rate of 0-based epoch `epoch`: constant lr; step lr * 0.1^(epoch / lr_step_epochs);
 /// cosine 0.01 lr + 0.99 lr (1 + cos(pi epoch / epochs)) / 2.
 double learning_rate(const PolicyConfig& cfg, int epoch);
