@@ -31,6 +31,10 @@ int PolicyConfig::effective_threads() const {
   return n == 0 ? 1 : static_cast<int>(n);
 }
 
+int AugmentConfig::effective_shift(int input_size) const {
+  return shift_px >= 0 ? shift_px : std::min(4, std::max(1, input_size / 16));
+}
+
 namespace {
 
 template <typename T>
@@ -55,8 +59,8 @@ void PolicyConfig::validate() const {
   }
   require(roi_margin >= 0.0 && roi_margin <= 2.0, "roi_margin", roi_margin,
           "0 <= roi_margin <= 2");
-  require(augment.shift_px >= 0 && augment.shift_px <= size / 4, "augment.shift_px",
-          augment.shift_px, "0 <= augment.shift_px <= input_size / 4");
+  require(augment.shift_px >= -1 && augment.shift_px <= size / 4, "augment.shift_px",
+          augment.shift_px, "-1 <= augment.shift_px <= input_size / 4");
   require(augment.rotation_deg >= 0.0 && augment.rotation_deg <= 45.0, "augment.rotation_deg",
           augment.rotation_deg, "0 <= augment.rotation_deg <= 45");
   require(augment.brightness >= 0.0 && augment.brightness < 1.0, "augment.brightness",

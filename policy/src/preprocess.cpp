@@ -147,8 +147,9 @@ cv::Mat augment(const cv::Mat& img, const AugmentConfig& cfg, std::uint64_t seed
   auto uniform = [&rng](double lo, double hi) {
     return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
   };
-  const double dx = std::round(uniform(-cfg.shift_px, cfg.shift_px));
-  const double dy = std::round(uniform(-cfg.shift_px, cfg.shift_px));
+  const int shift = cfg.effective_shift(std::max(img.cols, img.rows));
+  const double dx = std::round(uniform(-shift, shift));
+  const double dy = std::round(uniform(-shift, shift));
   const double angle = uniform(-cfg.rotation_deg, cfg.rotation_deg);
   const double brightness = uniform(-cfg.brightness, cfg.brightness) * 255.0;
   const double contrast = uniform(1.0 - cfg.contrast, 1.0 + cfg.contrast);

@@ -304,6 +304,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
     cfg.threads = cfg_in.threads;
   }
   cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
+  cfg.augment.shift_px = cfg.augment.effective_shift(cfg.input_size);
   cfg.validate();
   const Dataset data = cfg.max_per_class ? subset(all_data, first_per_class(all_data, cfg.max_per_class)) : all_data;
   if (data.heads.empty()) throw std::runtime_error("the data set has no label head");

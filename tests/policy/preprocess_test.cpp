@@ -74,8 +74,58 @@ TEST(Augment, DeterministicPerSeedAndIdentityWhenDisabled) {
   const cv::Moments a0 = cv::moments(g0 > 80, true), a1 = cv::moments(g1 > 80, true);
   EXPECT_NEAR(a0.m00, a1.m00, 1.0);  // same area: shifting keeps the disc whole
   const double dx = a1.m10 / a1.m00 - a0.m10 / a0.m00;
-  EXPECT_LE(std::abs(dx), cfg.shift_px + 1e-9);
+  EXPECT_LE(std::abs(dx), cfg.effective_shift(32) + 1e-9);
   EXPECT_NEAR(dx, std::round(dx), 1e-9);
+}
+
+TEST(Augment, DefaultShiftIsFourAtMostASixteenthOfTheSide) {
+  AugmentConfig cfg;
+  EXPECT_EQ(cfg.effective_shift(96), 4);
+  EXPECT_EQ(cfg.effective_shift(64), 4);
+  EXPECT_EQ(cfg.effective_shift(32), 2);
+  EXPECT_EQ(cfg.effective_shift(8), 1);
+  cfg.shift_px = 3;  // asked for: kept
+  EXPECT_EQ(cfg.effective_shift(32), 3);
+}
+
+TEST(Augment, GreyImagesStayGreyAndFlipsMirror) {
+  // A grey ramp, brighter to the right.
+  cv::Mat ramp(16, 16, CV_8UC1);
+  for (int x = 0; x < 16; ++x) ramp.col(x).setTo(static_cast<double>(x * 16));
+  AugmentConfig cfg;
+  cfg.shift_px = 0;
+  cfg.rotation_deg = cfg.brightness = cfg.contrast = 0.0;
+  cfg.hue_deg = 90.0;  // no meaning for grey: ignored
+  cfg.flip_probability = 1.0;
+  const cv::Mat f = augment(ramp, cfg, 5);
+  ASSERT_EQ(f.type(), CV_8UC1);
+  cv::Mat mirrored;
+  cv::flip(ramp, mirrored, 1);
+  EXPECT_EQ(cv::norm(f, mirrored, cv::NORM_INF), 0.0);
+  cfg.flip_probability = 0.0;
+  EXPECT_EQ(cv::norm(augment(ramp, cfg, 5), ramp, cv::NORM_INF), 0.0);
+  // Brightness and contrast jitter apply to grey as to colour, within their bounds.
+  cfg.brightness = 0.2;
+  const cv::Mat b = augment(ramp, cfg, 9);
+  ASSERT_EQ(b.type(), CV_8UC1);
+  EXPECT_LE(std::abs(cv::mean(b)[0] - cv::mean(ramp)[0]), 0.2 * 255 + 1);
+}
+
+TEST(Preprocess, GreyCropsAndPlanes) {
+  cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(255, 0, 0));  // pure blue
+  const cv::Mat g = crop_to_input(bgr, {}, 0.0, 4, 1);
+  ASSERT_EQ(g.type(), CV_8UC1);
+  EXPECT_NEAR(g.at<unsigned char>(0, 0), 0.114 * 255, 1.0);  // BGR2GRAY's blue weight
+  Normalisation n;
+  n.mean = {0.5F, 0.5F, 0.5F};
+  n.std = {0.25F, 0.25F, 0.25F};
+  std::vector<float> plane(16);
+  to_planar(g, n, plane.data());
+  EXPECT_NEAR(plane[0], (29.0F / 255.0F - 0.5F) / 0.25F, 0.02F);
+  const Normalisation stats = compute_normalisation({g});
+  EXPECT_FLOAT_EQ(stats.mean[0], stats.mean[2]);
+  EXPECT_NEAR(stats.mean[0], 29.0 / 255.0, 0.01);
+  EXPECT_THROW(crop_to_input(bgr, {}, 0.0, 4, 2), std::invalid_argument);
 }
 
 // Analytic: a third of a turn takes pure red to pure green and green to blue; grey has no hue.

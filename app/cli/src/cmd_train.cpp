@@ -127,8 +127,10 @@ void add_train_command(CLI::App& root, CommandBody& body) {
                   "augmentation: turn each crop's hue by up to this many degrees (180: any colour, "
                   "so classes are told by shape)")
       ->check(CLI::Range(0.0, 180.0))->capture_default_str();
-  cmd->add_option("--shift", o->cfg.augment.shift_px, "augmentation: largest shift in pixels of the network input")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--shift", o->cfg.augment.shift_px,
+                  "augmentation: largest shift in pixels of the network input (default: 4, at most a sixteenth "
+                  "of the input side)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--rotation", o->cfg.augment.rotation_deg, "augmentation: largest rotation in degrees")
       ->check(CLI::Range(0.0, 45.0))->capture_default_str();
   cmd->add_option("--flip", o->cfg.augment.flip_probability,

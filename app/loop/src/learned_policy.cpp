@@ -102,6 +102,10 @@ LearnedPolicy::LearnedPolicy(const std::filesystem::path& model_dir, LearnedPoli
     : model_dir_(model_dir), config_(std::move(config)) {
   config_.validate();
   model_ = std::make_unique<Model>(Model{policy::PolicyModel::load(model_dir)});
+  if (model_->net.info().channels == 1) {
+    spdlog::warn("learned: model '{}' was trained on grey images; each colour crop is converted to grey",
+                 model_dir.string());
+  }
 }
 
 LearnedPolicy::~LearnedPolicy() = default;

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "vbc/app/io/assets.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/policy/model_info.hpp"
@@ -49,7 +51,12 @@ std::optional<policy::PolicyModel> load_demo_model(const fs::path& model_dir, bo
                                 missing + "}: train a model on this scenario or pass another --model");
   }
   *note = "model " + dir.string();
-  return policy::PolicyModel::load(dir);
+  policy::PolicyModel model = policy::PolicyModel::load(dir);
+  if (model.info().channels == 1) {
+    spdlog::warn("model '{}' was trained on grey images; each colour crop of the video is converted to grey",
+                 dir.string());
+  }
+  return model;
 }
 
 }  // namespace vbc::app

@@ -23,7 +23,12 @@ Arch parse_arch(const std::string& name);
 /// Random training-time augmentation of the (already cropped and resized) input.
 struct AugmentConfig {
   bool enabled = true;          ///< off: training sees exactly what inference sees
-  int shift_px = 4;             ///< pad by this many pixels (replicated border), crop back at random
+  /// Pad by this many pixels (replicated border), crop back at random; -1 (default): 4, or a
+  /// sixteenth of the input side where that is less (2 at 32x32: a photograph that fills its
+  /// frame loses its edge to a larger shift).
+  int shift_px = -1;
+  /// shift_px, with -1 resolved for an input of `input_size` pixels.
+  int effective_shift(int input_size) const;
   double rotation_deg = 5.0;    ///< uniform rotation in [-r, r] about the centre
   double brightness = 0.15;     ///< additive, fraction of full scale, uniform in [-b, b]
   double contrast = 0.15;       ///< multiplicative, uniform in [1 - c, 1 + c]
