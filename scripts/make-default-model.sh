@@ -63,7 +63,8 @@ collect "$work/test-data" "$test_seed" "$test_episodes"
 echo "training the fast preset ($epochs epochs, ${input_size}x$input_size)"
 rm -rf "$work/model"
 "$vbc" train --data "$work/train-data" --format episodes --arch fast --input-size "$input_size" --roi-margin "$roi_margin" \
-  --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --hue-jitter "$hue" --out "$work/model" >"$work/train.log" 2>&1 || true
+  --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --hue-jitter "$hue" --batch 32 --lr 0.001 --shift 4 \
+  --out "$work/model" >"$work/train.log" 2>&1 || true  # batch, lr, shift: the bundled models', pinned
 grep -aE '^(epoch [0-9]+/[0-9]+:|trained|  validation)' "$work/train.log" || true
 [[ -f "$work/model/model.onnx" ]] || { echo "training failed: see $work/train.log" >&2; exit 1; }
 

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "idx_files.hpp"
 #include "shapes.hpp"
 
 namespace vbc::policy {
@@ -113,6 +114,48 @@ TEST(Cli, BadInputIsOneClearLineAndNoModel) {
 
   const CliRun usage = vbc("train --data x");
   EXPECT_EQ(usage.code, 2) << usage.out;  // --out is required
+}
+
+// An IDX folder of grey images: detected, trained on a subset, scored on its t10k part beside
+// the baselines, which fit exactly the model's training split.
+TEST(Cli, IdxTrainAndEvalWithBaselines) {
+  TempDir dir("cli_idx");
+  const fs::path data = dir.path / "idx", model = dir.path / "model";
+  for (const char* part : {"train", "t10k"}) {
+    std::vector<cv::Mat> images;
+    std::vector<int> labels;
+    for (int i = 0; i < 40; ++i) {  // class 0 lit on the left half, class 1 on the right
+      cv::Mat img(8, 8, CV_8UC1, cv::Scalar(20 + i % 7));
+      img(cv::Rect((i % 2) * 4, 0, 4, 8)).setTo(200 + i % 13);
+      images.push_back(img);
+      labels.push_back(i % 2);
+    }
+    testing::write_idx_pair(data, part, images, labels, ".gz");
+  }
+  CliRun r = vbc("train --data " + data.string() + " --max-per-class 15 --val-fraction 0.2 --epochs 1 --threads 1 --out " +
+                 model.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("format idx"));
+  const auto info = nlohmann::json::parse(slurp(model / "model.json"));
+  EXPECT_EQ(info["channels"], 1);
+  EXPECT_EQ(info["input_size"], 16);  // 8x8 images: the fast preset's smallest input
+  r = vbc("eval --model " + model.string() + " --data " + data.string() + " --baseline --json -");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["samples"], 40);
+  ASSERT_EQ(j["baselines"].size(), 2U);
+  EXPECT_EQ(j["baselines"][0]["classifier"], "nearest_class_mean");
+  EXPECT_EQ(j["baselines"][0]["train_samples"], 24);  // 30 images, 6 held out for validation
+  EXPECT_DOUBLE_EQ(j["baselines"][0]["accuracy"].get<double>(), 1.0);
+  EXPECT_EQ(j["baselines"][1]["classifier"], "svm_rbf");
+  EXPECT_DOUBLE_EQ(j["baselines"][1]["accuracy"].get<double>(), 1.0);
+
+  // An ImageFolder has no training part beside it: --train-data is asked for.
+  const fs::path shapes = dir.path / "shapes";
+  testing::write_shape_folder(shapes, 4, 16, 3);
+  r = vbc("eval --model " + model.string() + " --data " + shapes.string() + " --baseline");
+  EXPECT_NE(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--train-data"));
 }
 
 }  // namespace

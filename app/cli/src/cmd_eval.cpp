@@ -65,11 +65,6 @@ std::vector<std::size_t> training_split(const policy::Dataset& train, const fs::
 
 std::vector<policy::BaselineResult> run_baselines(const EvalOptions& o, policy::DataFormat test_format,
                                                   const policy::Dataset& test) {
-  const bool two_part = test_format == policy::DataFormat::kCifar10 || test_format == policy::DataFormat::kIdx;
-  if (o.train_data.empty() && !two_part) {
-    throw std::runtime_error("eval --baseline: name the model's training data with --train-data (only CIFAR-10 "
-                             "and IDX folders hold their training part beside the test part)");
-  }
   const std::string train_root = o.train_data.empty() ? o.data : o.train_data;
   const auto train_format = o.train_data.empty() ? test_format : resolve_data_format(train_root, o.format);
   const policy::Dataset train = policy::read_dataset(train_root, train_format, policy::DataPart::kTrain);
@@ -97,6 +92,11 @@ std::vector<policy::BaselineResult> run_baselines(const EvalOptions& o, policy::
 int run_eval(const EvalOptions& o) {
   policy::PolicyModel model = policy::PolicyModel::load(o.model);
   const auto format = resolve_data_format(o.data, o.format);
+  const bool two_part = format == policy::DataFormat::kCifar10 || format == policy::DataFormat::kIdx;
+  if (o.baseline && o.train_data.empty() && !two_part) {
+    throw std::runtime_error("eval --baseline: name the model's training data with --train-data (only CIFAR-10 "
+                             "and IDX folders hold their training part beside the test part)");
+  }
   // CIFAR-10 and IDX: their test files; other formats: every sample of the folder.
   const policy::Dataset data = policy::read_dataset(o.data, format, policy::DataPart::kTest);
   if (data.channels != model.info().channels) {
