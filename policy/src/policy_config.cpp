@@ -31,6 +31,17 @@ int PolicyConfig::effective_threads() const {
   return n == 0 ? 1 : static_cast<int>(n);
 }
 
+int PolicyConfig::effective_epochs(std::size_t train_samples) const {
+  if (epochs > 0) return epochs;
+  const std::size_t per_epoch = std::max<std::size_t>(1, (train_samples + batch - 1) / static_cast<std::size_t>(batch));
+  const auto needed = static_cast<int>((kMinTrainingSteps + per_epoch - 1) / per_epoch);
+  return std::max(20, needed);
+}
+
+int PolicyConfig::effective_patience(int run_epochs) const {
+  return early_stop_patience >= 0 ? early_stop_patience : std::max(5, run_epochs / 4);
+}
+
 int AugmentConfig::effective_shift(int input_size) const {
   return shift_px >= 0 ? shift_px : std::min(4, std::max(1, input_size / 16));
 }
@@ -75,14 +86,14 @@ void PolicyConfig::validate() const {
           "augment.flip_probability", augment.flip_probability, "0 <= augment.flip_probability <= 1");
   require(label_smoothing >= 0.0 && label_smoothing < 1.0, "label_smoothing", label_smoothing,
           "0 <= label_smoothing < 1");
-  require(epochs >= 1, "epochs", epochs, "epochs >= 1");
+  require(epochs >= 0, "epochs", epochs, "epochs >= 0 (0: by the training set's size)");
   require(batch >= 1, "batch", batch, "batch >= 1");
   require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");
   require(momentum >= 0.0 && momentum < 1.0, "momentum", momentum, "0 <= momentum < 1");
   require(weight_decay >= 0.0, "weight_decay", weight_decay, "weight_decay >= 0");
   require(lr_step_epochs >= 1, "lr_step_epochs", lr_step_epochs, "lr_step_epochs >= 1");
-  require(early_stop_patience >= 0, "early_stop_patience", early_stop_patience,
-          "early_stop_patience >= 0");
+  require(early_stop_patience >= -1, "early_stop_patience", early_stop_patience,
+          "early_stop_patience >= -1 (-1: a quarter of the epochs)");
   require(val_fraction >= 0.0 && val_fraction < 1.0, "val_fraction", val_fraction,
           "0 <= val_fraction < 1");
   require(threads >= 0, "threads", threads, "threads >= 0");

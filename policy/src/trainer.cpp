@@ -344,6 +344,10 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   // ---- data ----
   const Split split = split_by_group(data, cfg.val_fraction, cfg.seed);
   if (split.train.empty()) throw std::runtime_error("no training samples after the split");
+  if (!resume) {  // a checkpoint's configuration is resolved already
+    cfg.epochs = cfg.effective_epochs(split.train.size());
+    cfg.early_stop_patience = cfg.effective_patience(cfg.epochs);
+  }
   auto decode_progress = [&](std::size_t done, std::size_t total) {
     if (progress) {
       TrainProgress p;

@@ -55,6 +55,20 @@ TEST(InputSize, FollowsStillImagesAndKeepsThePresetForVideo) {
   EXPECT_EQ(fast.effective_input_size(28), 64);  // asked for: kept
 }
 
+TEST(TrainingLength, AtLeastThreeThousandStepsAndAQuarterOfThemAsPatience) {
+  PolicyConfig cfg;  // batch 64
+  EXPECT_EQ(cfg.effective_epochs(48000), 20);   // 750 steps an epoch: 15,000 in 20 epochs
+  EXPECT_EQ(cfg.effective_epochs(400), 429);    // 7 steps an epoch: ceil(3000 / 7)
+  EXPECT_EQ(cfg.effective_epochs(0), 3000);     // no sample: one step an epoch
+  EXPECT_EQ(cfg.effective_patience(20), 5);
+  EXPECT_EQ(cfg.effective_patience(429), 107);
+  EXPECT_EQ(cfg.effective_patience(8), 5);
+  cfg.epochs = 7;
+  cfg.early_stop_patience = 0;
+  EXPECT_EQ(cfg.effective_epochs(400), 7);  // asked for: kept
+  EXPECT_EQ(cfg.effective_patience(7), 0);
+}
+
 TEST(Grey, IdxShapesTrainAOneChannelModelEndToEnd) {
   TempDir dir("grey_e2e");
   write_grey_shapes(dir.path, "train", 80, 1);

@@ -107,7 +107,8 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--input-size", o->cfg.input_size,
                   "network input side in pixels (default: still images their own side, rounded up to a "
                   "multiple of 8 (fast) or 4 (paper); video crops fast 96, paper 480)");
-  cmd->add_option("--epochs", o->epochs, "epochs in total (default 20; with --resume the checkpoint's)");
+  cmd->add_option("--epochs", o->epochs,
+                  "epochs in total (default 20, more for a small set: at least 3,000 steps; with --resume the checkpoint's)");
   cmd->add_option("--batch", o->cfg.batch, "batch size")->capture_default_str();
   cmd->add_option("--lr", o->cfg.lr, "initial learning rate")->capture_default_str();
   cmd->add_option("--seed", o->cfg.seed, "seed of initialisation, split, shuffling, augmentation")->capture_default_str();
@@ -118,8 +119,9 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--weight-decay", o->cfg.weight_decay, "L2 weight decay")->capture_default_str();
   cmd->add_option("--schedule", o->schedule, "learning-rate schedule: cosine, step or constant")
       ->check(CLI::IsMember({"cosine", "step", "constant"}))->capture_default_str();
-  cmd->add_option("--patience", o->cfg.early_stop_patience, "early stopping: epochs without validation improvement (0 = off)")
-      ->capture_default_str();
+  cmd->add_option("--patience", o->cfg.early_stop_patience,
+                  "early stopping: epochs without validation improvement (0 = off; default: a quarter of the epochs, "
+                  "at least 5)");
   cmd->add_option("--roi-margin", o->cfg.roi_margin, "crop margin around the object's ROI, fraction of its side")
       ->capture_default_str();
   cmd->add_flag("--no-augment", o->no_augment, "train without augmentation");

@@ -4,6 +4,7 @@
 /// augmentation and training. Every field has a documented default; validate() names the
 /// field, its value and the rule it breaks.
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -49,6 +50,9 @@ enum class LrSchedule {
   kStep,      ///< lr times 0.1 every `lr_step_epochs`
 };
 
+/// The least optimiser steps of a default-length training (PolicyConfig::epochs 0).
+inline constexpr int kMinTrainingSteps = 3000;
+
 struct PolicyConfig {
   // Model.
   Arch arch = Arch::kFast;
@@ -64,7 +68,10 @@ struct PolicyConfig {
   AugmentConfig augment;
 
   // Training.
-  int epochs = 20;
+  /// 0 (default): 20, or more for a small training set, so that training takes at least
+  /// kMinTrainingSteps optimiser steps (500 photographs make 7 steps an epoch; 20 such epochs
+  /// are no training at all).
+  int epochs = 0;
   int batch = 64;                 ///< with lr 2e-3: 20 epochs of 60,000 28x28 photographs in 5 min
   Optimizer optimizer = Optimizer::kAdam;
   double lr = 2e-3;               ///< initial learning rate
@@ -73,7 +80,9 @@ struct PolicyConfig {
   LrSchedule schedule = LrSchedule::kCosine;
   int lr_step_epochs = 10;        ///< kStep only
   bool balance_classes = true;    ///< loss weights inversely proportional to class frequency
-  int early_stop_patience = 5;    ///< epochs without validation-loss improvement; 0 = off
+  /// Epochs without validation-loss improvement before stopping; 0 = off; -1 (default): a
+  /// quarter of the epochs, at least 5 (5 of 20).
+  int early_stop_patience = -1;
   /// Cross-entropy against (1 - e) one-hot + e uniform (fast only; paper keeps its MSE).
   double label_smoothing = 0.0;
   double val_fraction = 0.2;      ///< fraction of episodes (groups) held out for validation
@@ -86,6 +95,10 @@ struct PolicyConfig {
   /// The effective input size: input_size, or for 0 the size that follows `native_side`
   /// (Dataset::native_side; 0 = video crops: the preset default).
   int effective_input_size(int native_side = 0) const;
+  /// epochs, with 0 resolved for `train_samples` training samples at this batch size.
+  int effective_epochs(std::size_t train_samples) const;
+  /// early_stop_patience, with -1 resolved for a run of `epochs` epochs.
+  int effective_patience(int epochs) const;
   /// The effective thread count (resolves 0 to std::thread::hardware_concurrency()).
   int effective_threads() const;
 
