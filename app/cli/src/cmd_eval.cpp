@@ -64,7 +64,7 @@ std::vector<std::size_t> training_split(const policy::Dataset& train, const fs::
 }
 
 std::vector<policy::BaselineResult> run_baselines(const EvalOptions& o, policy::DataFormat test_format,
-                                                  const policy::Dataset& test) {
+                                                  const policy::Dataset& test, double roi_margin) {
   const std::string train_root = o.train_data.empty() ? o.data : o.train_data;
   const auto train_format = o.train_data.empty() ? test_format : resolve_data_format(train_root, o.format);
   const policy::Dataset train = policy::read_dataset(train_root, train_format, policy::DataPart::kTrain);
@@ -75,6 +75,7 @@ std::vector<policy::BaselineResult> run_baselines(const EvalOptions& o, policy::
   std::size_t shown = 0;
   policy::BaselineConfig cfg = o.baseline_cfg;
   cfg.threads = o.threads;
+  cfg.roi_margin = roi_margin;  // episode crops: the model's own
   const auto results = policy::run_baselines(train, indices, test, cfg,
                                              [&](const std::string& s, std::size_t done, std::size_t total) {
     if (s != stage) {
@@ -113,7 +114,7 @@ int run_eval(const EvalOptions& o) {
   });
   bar.reset();
   std::vector<policy::BaselineResult> baselines;
-  if (o.baseline) baselines = run_baselines(o, format, data);
+  if (o.baseline) baselines = run_baselines(o, format, data, model.info().roi_margin);
 
   nlohmann::json j;
   j["model"] = o.model;
