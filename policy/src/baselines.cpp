@@ -10,6 +10,7 @@
 
 #include <opencv2/ml.hpp>
 
+#include "shuffle.hpp"
 #include "vbc/policy/loader.hpp"
 
 namespace vbc::policy {
@@ -144,9 +145,7 @@ std::vector<std::size_t> stratified_subset(const std::vector<int>& labels, std::
     per_class[k].push_back(r);
   }
   std::mt19937_64 rng(seed);
-  for (auto& rows : per_class) {
-    for (std::size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[static_cast<std::size_t>(rng() % i)]);
-  }
+  for (auto& rows : per_class) detail::shuffle(rows, rng);
   std::vector<std::size_t> out;
   for (std::size_t round = 0; out.size() < limit; ++round) {
     bool any = false;
@@ -213,16 +212,20 @@ std::vector<BaselineResult> run_baselines(const Dataset& train, const std::vecto
 
     BaselineResult svm;
     svm.classifier = "svm_rbf";
-    std::vector<std::size_t> rows = cfg.svm_max_train > 0 && cfg.svm_max_train < labelled
-                                        ? stratified_subset(y_train, cfg.svm_max_train, cfg.seed)
-                                        : stratified_subset(y_train, labelled, cfg.seed);
-    cv::Mat x_fit(static_cast<int>(rows.size()), x_train.cols, CV_32F);
-    std::vector<int> y_fit;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      x_train.row(static_cast<int>(rows[r])).copyTo(x_fit.row(static_cast<int>(r)));
-      y_fit.push_back(y_train[rows[r]]);
+    // The whole split (fit() skips unlabelled rows), or a stratified subset of it.
+    cv::Mat x_fit = x_train;
+    std::vector<int> y_fit = y_train;
+    svm.train_samples = labelled;
+    if (cfg.svm_max_train > 0 && cfg.svm_max_train < labelled) {
+      const std::vector<std::size_t> rows = stratified_subset(y_train, cfg.svm_max_train, cfg.seed);
+      x_fit = cv::Mat(static_cast<int>(rows.size()), x_train.cols, CV_32F);
+      y_fit.clear();
+      for (std::size_t r = 0; r < rows.size(); ++r) {
+        x_train.row(static_cast<int>(rows[r])).copyTo(x_fit.row(static_cast<int>(r)));
+        y_fit.push_back(y_train[rows[r]]);
+      }
+      svm.train_samples = rows.size();
     }
-    svm.train_samples = rows.size();
     if (progress) progress(svm.classifier, 0, 1);
     t0 = std::chrono::steady_clock::now();
     RbfSvm rbf(cfg.svm_c, cfg.svm_gamma);

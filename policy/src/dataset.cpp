@@ -1,10 +1,13 @@
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <set>
 #include <stdexcept>
 
 #include "vbc/policy/dataset.hpp"
+
+#include "shuffle.hpp"
 
 namespace vbc::policy {
 
@@ -36,12 +39,13 @@ Dataset read_dataset(const std::filesystem::path& root, DataFormat format, DataP
 
 std::vector<std::size_t> first_per_class(const Dataset& data, std::size_t per_class) {
   std::vector<std::size_t> out;
-  std::vector<std::size_t> taken(data.heads.empty() ? 0 : data.heads[0].classes.size(), 0);
+  if (per_class == 0 || data.heads.empty()) {
+    out.resize(data.samples.size());
+    std::iota(out.begin(), out.end(), std::size_t{0});
+    return out;
+  }
+  std::vector<std::size_t> taken(data.heads[0].classes.size(), 0);
   for (std::size_t i = 0; i < data.samples.size(); ++i) {
-    if (per_class == 0 || data.heads.empty()) {
-      out.push_back(i);
-      continue;
-    }
     const auto& labels = data.samples[i].labels;
     const int label = labels.empty() ? -1 : labels[0];
     if (label < 0 || taken[static_cast<std::size_t>(label)] >= per_class) continue;
@@ -62,13 +66,8 @@ Split split_by_group(const Dataset& data, double val_fraction, std::uint64_t see
   std::set<int> distinct;
   for (const auto& s : data.samples) distinct.insert(s.group);
   std::vector<int> groups(distinct.begin(), distinct.end());
-  // std::shuffle's algorithm is implementation-defined; a hand-rolled Fisher-Yates over
-  // mt19937_64 keeps the split identical across standard libraries.
   std::mt19937_64 rng(seed);
-  for (std::size_t i = groups.size(); i > 1; --i) {
-    const std::size_t j = static_cast<std::size_t>(rng() % i);
-    std::swap(groups[i - 1], groups[j]);
-  }
+  detail::shuffle(groups, rng);
   std::size_t n_val = static_cast<std::size_t>(std::lround(val_fraction * groups.size()));
   if (val_fraction > 0.0 && n_val == 0 && groups.size() >= 2) n_val = 1;
   if (n_val >= groups.size() && groups.size() >= 1) n_val = groups.size() - 1;

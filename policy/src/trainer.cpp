@@ -16,6 +16,7 @@
 
 #include "vbc/common/atomic_file.hpp"
 #include "plots.hpp"
+#include "shuffle.hpp"
 #include "torch_net.hpp"
 #include "vbc/policy/loader.hpp"
 #include "vbc/policy/model_info.hpp"
@@ -145,7 +146,7 @@ std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoc
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 rng(augmentation_seed(seed, epoch, std::numeric_limits<std::size_t>::max()));
-  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[static_cast<std::size_t>(rng() % i)]);
+  detail::shuffle(order, rng);
   return order;
 }
 
@@ -306,7 +307,8 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
   cfg.augment.shift_px = cfg.augment.effective_shift(cfg.input_size);
   cfg.validate();
-  const Dataset data = cfg.max_per_class ? subset(all_data, first_per_class(all_data, cfg.max_per_class)) : all_data;
+  const Dataset limited = cfg.max_per_class ? subset(all_data, first_per_class(all_data, cfg.max_per_class)) : Dataset{};
+  const Dataset& data = cfg.max_per_class ? limited : all_data;
   if (data.heads.empty()) throw std::runtime_error("the data set has no label head");
   for (const auto& h : data.heads) {
     if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");
