@@ -1,5 +1,6 @@
-// The training loop (LibTorch), its checkpoint and resume, and the model directory.
-#include "vbc/policy/trainer.hpp"
+// The training loop (LibTorch), its checkpoint and resume, and the model directory. Built into
+// the training module (libvbc_policy_torch.so), which vbc loads only to train or export.
+#include "torch_backend.hpp"
 
 #include <malloc.h>
 #include <unistd.h>
@@ -103,33 +104,7 @@ json report_to_json(const HeadReport& r) {
           {"precision", r.precision}, {"recall", r.recall}, {"confusion", r.confusion}};
 }
 
-// ---- schedule, shuffling, losses ---------------------------------------------------------------
-
-}  // namespace
-
-std::vector<float> balanced_class_weights(const std::vector<std::size_t>& counts) {
-  std::size_t n = 0;
-  for (auto c : counts) n += c;
-  std::vector<float> w(counts.size(), 0.0F);
-  for (std::size_t c = 0; c < counts.size(); ++c) {
-    if (counts[c]) w[c] = static_cast<float>(n) / static_cast<float>(counts.size() * counts[c]);
-  }
-  return w;
-}
-
-double learning_rate(const PolicyConfig& c, int epoch0) {
-  switch (c.schedule) {
-    case LrSchedule::kConstant: return c.lr;
-    case LrSchedule::kStep: return c.lr * std::pow(0.1, epoch0 / c.lr_step_epochs);
-    case LrSchedule::kCosine: {
-      const double lo = 0.01 * c.lr;
-      return lo + (c.lr - lo) * 0.5 * (1.0 + std::cos(M_PI * epoch0 / c.epochs));
-    }
-  }
-  return c.lr;
-}
-
-namespace {
+// ---- shuffling, losses ------------------------------------------------------------------------
 
 // Every batch allocates and frees the same tensors. glibc hands blocks above its mmap
 // threshold (128 KiB at first) straight back to the kernel and trims the heap top, so each
@@ -277,6 +252,8 @@ void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& inf
 }
 
 }  // namespace
+
+namespace torch_backend {
 
 TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs::path& out_dir, bool resume,
                   const TrainCallback& progress) {
@@ -578,4 +555,5 @@ void export_checkpoint(const fs::path& checkpoint, const fs::path& out_dir) {
   write_model_files(out_dir, net, info);
 }
 
+}  // namespace torch_backend
 }  // namespace vbc::policy

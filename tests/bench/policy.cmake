@@ -1,6 +1,6 @@
 # The policy CNN: training images/s and single-crop latency of both presets, OpenCV DNN against
 # LibTorch eager, in one run.
-vbc_add_benchmark(policy LIBS vbc::policy)
+vbc_add_benchmark(policy LIBS vbc::policy_torch)
 # Writes the generated coloured-shapes data sets that the paper-vs-fast table of BENCHMARKS.md
 # trains and evaluates on (the same generator as the tests).
 add_executable(policy_make_shapes ${CMAKE_CURRENT_SOURCE_DIR}/policy_make_shapes.cpp)

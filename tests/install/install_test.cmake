@@ -19,8 +19,9 @@ function(run)
 endfunction()
 
 run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${prefix})
-foreach(f bin/vbc share/vbc/assets/scenarios/sort3.yaml share/vbc/assets/models/default/model.onnx
-          include/vbc/control/visual_servo.hpp lib/cmake/vbc/vbcConfig.cmake)
+foreach(f bin/vbc lib/vbc/libvbc_policy_torch.so share/vbc/assets/scenarios/sort3.yaml
+          share/vbc/assets/models/default/model.onnx include/vbc/control/visual_servo.hpp
+          lib/cmake/vbc/vbcConfig.cmake)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "the install lacks ${f}")
   endif()
@@ -51,4 +52,16 @@ string(JSON model GET "${report}" model)
 if(NOT video STREQUAL "${prefix}/share/vbc/assets/demo/scene.mp4" OR NOT model MATCHES "^${prefix}/")
   message(FATAL_ERROR "vbc run did not take the demo and model from the prefix: ${video}, ${model}")
 endif()
-message(STATUS "install_test: installed, consumer built and run, installed vbc finds its assets")
+
+# Start-up: vbc does not link LibTorch; `vbc train` loads the training module from the prefix.
+run(readelf -d ${prefix}/bin/vbc)
+if(last_output MATCHES "libtorch|libc10")
+  message(FATAL_ERROR "the installed vbc links LibTorch, which every command would pay to load")
+endif()
+run(${CMAKE_COMMAND} -E env --unset=VBC_TORCH_MODULE ${prefix}/bin/vbc --log-level warn train
+    --data ${SOURCE}/assets/testdata/policy/episodes_min --input-size 16 --epochs 1 --batch 8
+    --threads 1 --out ${WORK}/model)
+if(NOT EXISTS ${WORK}/model/model.onnx)
+  message(FATAL_ERROR "the installed vbc train wrote no model.onnx")
+endif()
+message(STATUS "install_test: installed, consumer built and run, installed vbc finds its assets and its training module")
