@@ -23,6 +23,7 @@ add_subdirectory(control)
 add_subdirectory(sim)
 add_subdirectory(app)
 include(VbcInstall)
+include(VbcPackage)
 
 if(VBC_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 add_library(vbc_warnings INTERFACE)
 target_compile_options(vbc_warnings INTERFACE $<BUILD_INTERFACE:-Wall -Wextra>)
 # Linked privately by the static libraries, so it travels in their export (empty once installed).
-install(TARGETS vbc_warnings EXPORT vbcTargets)
+install(TARGETS vbc_warnings EXPORT vbcTargets COMPONENT development)
 
 # Debian's Simbody 3.7 was built without NDEBUG and StateImpl's layout depends on it:
 # any translation unit that includes Simbody must be compiled with -UNDEBUG
@@ -28,6 +28,6 @@ function(vbc_add_component name)
   target_link_libraries(vbc_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} vbc_warnings)
   set_target_properties(vbc_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
   # Installed with its public headers; exported as vbc::<name> (cmake/VbcInstall.cmake).
-  install(TARGETS vbc_${name} EXPORT vbcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS vbc_${name} EXPORT vbcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
 endfunction()

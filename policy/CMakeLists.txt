@@ -45,7 +45,7 @@ target_link_options(vbc_policy_torch PRIVATE -Wl,--exclude-libs,ALL)
 set_target_properties(vbc_policy_torch PROPERTIES
   EXPORT_NAME policy_torch
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${VBC_TORCH_MODULE_DIR})
-install(TARGETS vbc_policy_torch EXPORT vbcTargets LIBRARY DESTINATION ${VBC_TORCH_MODULE_DIR})
+install(TARGETS vbc_policy_torch EXPORT vbcTargets LIBRARY DESTINATION ${VBC_TORCH_MODULE_DIR} COMPONENT runtime)
 set(module_name ${CMAKE_SHARED_LIBRARY_PREFIX}vbc_policy_torch${CMAKE_SHARED_LIBRARY_SUFFIX})
 file(RELATIVE_PATH module_relpath /${CMAKE_INSTALL_BINDIR} /${VBC_TORCH_MODULE_DIR}/${module_name})
 set_source_files_properties(src/training_module.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -70,3 +70,8 @@ add_test(NAME install.consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
           -DWORK=${PROJECT_BINARY_DIR}/install-test -P ${PROJECT_SOURCE_DIR}/tests/install/install_test.cmake)
 set_tests_properties(install.consumer PROPERTIES LABELS "install;integration" TIMEOUT 600 RUN_SERIAL TRUE)
+# cpack -G DEB: the two Debian packages, their dependencies and files, the unpacked vbc running.
+add_test(NAME install.debian_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${PROJECT_BINARY_DIR}/package-test
+          -P ${PROJECT_SOURCE_DIR}/tests/install/package_test.cmake)
+set_tests_properties(install.debian_package PROPERTIES LABELS "install;integration" TIMEOUT 600 RUN_SERIAL TRUE)
