@@ -7,6 +7,7 @@
 # link: train() and export_checkpoint() load it on first use (src/training_module.cpp).
 vbc_add_component(policy
   SOURCES
+    src/anticipation.cpp
     src/baselines.cpp
     src/cifar10.cpp
     src/dataset.cpp

@@ -59,6 +59,7 @@ Dataset read_episode_dataset(const fs::path& root) {
   data.format = "episodes";
   data.root = root;
   data.roi = info.roi;
+  data.fps = info.fps;
   if (!info.object_classes.empty()) data.heads.push_back({kObjectHead, info.object_classes});
   if (!info.action_classes.empty()) data.heads.push_back({kActionHead, info.action_classes});
   const int h_obj = data.head_index(kObjectHead);

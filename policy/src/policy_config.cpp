@@ -86,6 +86,8 @@ void PolicyConfig::validate() const {
           "augment.flip_probability", augment.flip_probability, "0 <= augment.flip_probability <= 1");
   require(label_smoothing >= 0.0 && label_smoothing < 1.0, "label_smoothing", label_smoothing,
           "0 <= label_smoothing < 1");
+  require(action_lookahead_s >= 0.0 && action_lookahead_s <= 10.0, "action_lookahead_s", action_lookahead_s,
+          "0 <= action_lookahead_s <= 10");
   require(epochs >= 0, "epochs", epochs, "epochs >= 0 (0: by the training set's size)");
   require(batch >= 1, "batch", batch, "batch >= 1");
   require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");

@@ -47,7 +47,7 @@ json config_to_json(const PolicyConfig& c) {
           {"lr_step_epochs", c.lr_step_epochs}, {"balance_classes", c.balance_classes},
           {"early_stop_patience", c.early_stop_patience}, {"label_smoothing", c.label_smoothing},
           {"val_fraction", c.val_fraction}, {"max_per_class", c.max_per_class},
-          {"seed", c.seed}};
+          {"action_lookahead_s", c.action_lookahead_s}, {"seed", c.seed}};
 }
 
 PolicyConfig config_from_json(const json& j) {
@@ -78,6 +78,7 @@ PolicyConfig config_from_json(const json& j) {
   c.early_stop_patience = j.at("early_stop_patience").get<int>();
   c.val_fraction = j.at("val_fraction").get<double>();
   c.max_per_class = j.value("max_per_class", std::size_t{0});
+  c.action_lookahead_s = j.value("action_lookahead_s", 0.0);  // absent before anticipation
   c.seed = j.at("seed").get<std::uint64_t>();
   return c;
 }
@@ -284,8 +285,19 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
   cfg.augment.shift_px = cfg.augment.effective_shift(cfg.input_size);
   cfg.validate();
-  const Dataset limited = cfg.max_per_class ? subset(all_data, first_per_class(all_data, cfg.max_per_class)) : Dataset{};
-  const Dataset& data = cfg.max_per_class ? limited : all_data;
+  // The samples change only for anticipated labels or a per-class limit: a copy only then.
+  const bool anticipate = cfg.action_lookahead_s > 0;
+  Dataset prepared;
+  if (anticipate) {
+    if (!(all_data.fps > 0)) {
+      throw std::runtime_error("action_lookahead_s needs an episode dataset (videos with a frame rate)");
+    }
+    prepared = all_data;
+    anticipate_labels(prepared, kActionHead, static_cast<int>(std::lround(cfg.action_lookahead_s * all_data.fps)));
+  }
+  const Dataset& labelled = anticipate ? prepared : all_data;
+  if (cfg.max_per_class) prepared = subset(labelled, first_per_class(labelled, cfg.max_per_class));
+  const Dataset& data = (anticipate || cfg.max_per_class) ? prepared : all_data;
   if (data.heads.empty()) throw std::runtime_error("the data set has no label head");
   for (const auto& h : data.heads) {
     if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");

@@ -342,5 +342,46 @@ TEST(Subset, FirstSamplesOfEachClassInOrder) {
   EXPECT_EQ(sub.heads, data.heads);
 }
 
+
+TEST(AnticipateLabels, EachFrameTakesTheActionOfTheFrameAheadInItsOwnEpisode) {
+  TempDir dir("episodes_anticipate");
+  write_solid_episode(dir.path, 6, "cube");  // approach approach grasp grasp lift lift
+  write_solid_episode(dir.path, 5, "ball");  // approach approach grasp grasp lift
+  Dataset data = read_episode_dataset(dir.path);
+  EXPECT_DOUBLE_EQ(data.fps, 15.0);
+  const int act = data.head_index(kActionHead), obj = data.head_index(kObjectHead);
+  anticipate_labels(data, kActionHead, 1);
+  // By hand: one frame ahead, the last frame keeps its own; episodes never borrow from each other.
+  const std::vector<std::vector<int>> expected = {{0, 1, 1, 2, 2, 2}, {0, 1, 1, 2, 2}};
+  ASSERT_EQ(data.samples.size(), 11U);
+  for (const Sample& s : data.samples) {
+    EXPECT_EQ(s.labels[static_cast<std::size_t>(act)], expected[static_cast<std::size_t>(s.group)][static_cast<std::size_t>(s.frame)])
+        << "episode " << s.group << " frame " << s.frame;
+    EXPECT_EQ(s.labels[static_cast<std::size_t>(obj)], s.group == 0 ? 0 : 1);  // the object head is untouched
+  }
+  // Past the end: every frame takes the episode's last label.
+  anticipate_labels(data, kActionHead, 100);
+  for (const Sample& s : data.samples) EXPECT_EQ(s.labels[static_cast<std::size_t>(act)], 2);
+}
+
+TEST(AnticipateLabels, SkipsUnlabelledFramesAndLeavesOtherHeadsAlone) {
+  Dataset data;
+  data.heads = {{kActionHead, {"a", "b", "c"}}};
+  // One episode, frames 0..4; frame 2 unlabelled (it keeps -1 and is not a source).
+  const std::vector<int> labels = {0, 0, -1, 1, 2};
+  for (int f = 0; f < 5; ++f) data.samples.push_back({0, "v.mp4", f, -1, {}, {labels[static_cast<std::size_t>(f)]}});
+  anticipate_labels(data, kActionHead, 2);
+  // frame 0 -> frame 2 is unlabelled, so the next labelled frame at or after 2 (frame 3: b).
+  EXPECT_EQ(data.samples[0].labels[0], 1);
+  EXPECT_EQ(data.samples[1].labels[0], 1);
+  EXPECT_EQ(data.samples[2].labels[0], -1);
+  EXPECT_EQ(data.samples[3].labels[0], 2);
+  EXPECT_EQ(data.samples[4].labels[0], 2);
+  Dataset copy = data;
+  anticipate_labels(copy, kObjectHead, 2);  // no such head
+  anticipate_labels(copy, kActionHead, 0);  // no shift
+  for (std::size_t i = 0; i < copy.samples.size(); ++i) EXPECT_EQ(copy.samples[i].labels, data.samples[i].labels);
+}
+
 }  // namespace
 }  // namespace vbc::policy

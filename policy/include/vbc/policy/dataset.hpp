@@ -102,6 +102,8 @@ struct Dataset {
   /// image of the set has the same size (IDX, CIFAR-10, the first file of an ImageFolder);
   /// 0 for videos (episode crops). Default input sizes follow it (PolicyConfig).
   int native_side = 0;
+  /// Frame rate of the videos the samples come from (episodes: dataset.json's fps); 0 for stills.
+  double fps = 0.0;
   /// Index of the head called `name`, or -1.
   int head_index(const std::string& name) const;
 };
@@ -161,6 +163,14 @@ Dataset read_dataset(const std::filesystem::path& root, DataFormat format,
 std::vector<std::size_t> first_per_class(const Dataset& data, std::size_t per_class);
 /// `data` with only the samples at `indices`, in that order (in-memory images shared).
 Dataset subset(const Dataset& data, const std::vector<std::size_t>& indices);
+
+/// Labels that anticipate: each sample labelled in head `head` takes that head's label of the
+/// sample of the same group (episode) `frames` video frames later, or of the group's last
+/// labelled frame when the episode ends sooner. The learned policy asks, once a phase's goal is
+/// reached, whether the next phase has begun; frames at a phase's end look like the next
+/// phase's start, so labels taken a little ahead teach the network the phase about to start.
+/// A head that is absent or frames <= 0 leaves `data` as it is.
+void anticipate_labels(Dataset& data, const std::string& head, int frames);
 
 /// Sample indices of a train/validation split.
 struct Split {

@@ -89,6 +89,9 @@ struct PolicyConfig {
   /// Train on the first this many samples of each object class only (limit_per_class());
   /// 0 = all. For learning curves and small-data experiments such as the paper's ~500 images.
   std::size_t max_per_class = 0;
+  /// Episode data sets: the action head learns the phase this many seconds ahead
+  /// (anticipate_labels, frames = round(s * fps)); 0 = the phase of the frame itself.
+  double action_lookahead_s = 0.0;
   std::uint64_t seed = 1;         ///< drives initialisation, split, shuffling, augmentation
   int threads = 0;                ///< CPU threads for LibTorch and the loader; 0 = all
 
