@@ -17,6 +17,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(ZLIB REQUIRED)                          # gzip-compressed IDX files (MNIST format)
+find_package(HDF5 REQUIRED COMPONENTS C)             # robomimic HDF5 files (vbc dataset export/import)
 
 # The image data set with ground truth that perception and calibration tests use.
 set(VBC_VISP_IMAGES_DIR "/usr/share/visp-images-data/ViSP-images" CACHE PATH

@@ -8,7 +8,7 @@ PACKAGES=(
   libvisp-dev visp-images-data libapriltag-dev libopencv-dev libeigen3-dev
   libsimbody-dev liburdfdom-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libonnx-dev libprotobuf-dev
-  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev
+  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libopenmpi-dev openmpi-bin
   ffmpeg time

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add_board_command(root, body);
   add_calibrate_command(root, body);
   add_collect_command(root, body);
+  add_dataset_command(root, body);
   add_detect_command(root, body);
   add_policy_commands(root, body);
   add_run_command(root, body);

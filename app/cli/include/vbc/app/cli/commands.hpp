@@ -24,6 +24,7 @@ enum ExitCode : int {
 void add_board_command(CLI::App& root, CommandBody& body);
 void add_calibrate_command(CLI::App& root, CommandBody& body);
 void add_collect_command(CLI::App& root, CommandBody& body);
+void add_dataset_command(CLI::App& root, CommandBody& body);  // info, export, import
 void add_detect_command(CLI::App& root, CommandBody& body);
 void add_policy_commands(CLI::App& root, CommandBody& body);  // train, eval, export
 void add_run_command(CLI::App& root, CommandBody& body);
