@@ -2,7 +2,9 @@
 // one image, each as a fresh process, beside the reference the same commands with LibTorch
 // loaded into the process first (LD_PRELOAD), which is what every command paid while vbc
 // linked it. Wall time per process is the manual time; the child's user + system CPU is the
-// counter "child_cpu_s".
+// counter "child_cpu_s". The part of `vbc detect` that is not loading libraries is mostly the
+// detector's construction: libapriltag's decode table for 2 corrected bits (the default) beside
+// 1 bit, in this process.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -14,6 +16,8 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+
+#include "vbc/perception/tag_detector.hpp"
 
 extern char** environ;
 
@@ -82,5 +86,15 @@ BENCHMARK_CAPTURE(bench_command, help_libtorch_preloaded, kHelp, VBC_LIBTORCH)
 BENCHMARK_CAPTURE(bench_command, detect_one_image, kDetect, "")->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(bench_command, detect_one_image_libtorch_preloaded, kDetect, VBC_LIBTORCH)
     ->UseManualTime()->Unit(benchmark::kMillisecond);
+
+static void detector_construction(benchmark::State& state) {
+  vbc::perception::TagDetectorConfig config;
+  config.max_corrected_bits = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    vbc::perception::TagDetector detector(config);
+    benchmark::DoNotOptimize(&detector);
+  }
+}
+BENCHMARK(detector_construction)->ArgName("corrected_bits")->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
