@@ -41,6 +41,8 @@ TEST(PhaseDecider, MovesOnWhenTheSkillIsDoneAndTheCnnAgrees) {
   EXPECT_EQ(next.phase, Phase::kPreGrasp);
   EXPECT_EQ(d.cnn_transitions(), 1);
   EXPECT_EQ(d.fallback_transitions(), 0);
+  EXPECT_EQ(d.cnn_transitions(Phase::kApproach), 1);  // counted by the phase it left
+  EXPECT_EQ(d.cnn_transitions(Phase::kPreGrasp), 0);
 }
 
 TEST(PhaseDecider, WithoutFallbackOnlyTheCnnMovesThePhaseOn) {
@@ -108,6 +110,8 @@ TEST(PhaseDecider, FallsBackToTheSkillAfterThePatience) {
   for (int i = 0; i < 4; ++i) d.observe(vote(Phase::kDescend));
   EXPECT_EQ(d.cnn_phase(), Phase::kDescend);
   EXPECT_EQ(d.fallback_transitions(), 1);
+  EXPECT_EQ(d.fallback_transitions(Phase::kApproach), 1);
+  EXPECT_EQ(d.cnn_transitions(Phase::kApproach), 0);
 }
 
 TEST(PhaseDecider, ALatchedGoalStaysReachedAndAStaleCommandIsIgnored) {

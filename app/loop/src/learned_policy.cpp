@@ -165,8 +165,15 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
 nlohmann::json LearnedPolicy::episode_stats() const {
   const long cnn = ep_ ? ep_->decider->cnn_transitions() : 0;
   const long fallback = ep_ ? ep_->decider->fallback_transitions() : 0;
+  // Which phases the CNN ends itself, and which wait for the fallback.
+  nlohmann::json by_phase = nlohmann::json::object();
+  for (std::size_t p = 0; p < control::kPhaseCount; ++p) {
+    const auto phase = static_cast<control::Phase>(p);
+    by_phase[std::string(control::phase_name(phase))] = {{"cnn", ep_ ? ep_->decider->cnn_transitions(phase) : 0},
+                                            {"fallback", ep_ ? ep_->decider->fallback_transitions(phase) : 0}};
+  }
   return {{"learned",
-           {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}}},
+           {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}, {"from", by_phase}}},
             {"scene_frames", scene_frames_ - episode_scene_frames0_},
             {"crops", crops_ - episode_crops0_},
             {"objects_given_up", given_up_ - episode_given_up0_}}}};

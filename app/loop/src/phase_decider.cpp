@@ -95,6 +95,7 @@ PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holdi
 
 PhaseDecision PhaseDecider::advance(PhaseChange why) {
   (why == PhaseChange::kCnn ? cnn_ : fallback_) += 1;
+  (why == PhaseChange::kCnn ? cnn_from_ : fallback_from_)[index(phase_)] += 1;
   PhaseDecision d;
   d.change = why;
   if (phase_ == Phase::kRetreat) {

@@ -16,6 +16,7 @@
 /// lift or transport: the object is picked again from approach; in place: released), a failed
 /// phase is retried from approach (or lift if held), max_attempts per object.
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -77,6 +78,11 @@ class PhaseDecider {
   /// Transitions so far (all objects): decided with the CNN, by the fallback.
   int cnn_transitions() const { return cnn_; }
   int fallback_transitions() const { return fallback_; }
+  /// The same, counted by the phase that was left (retreat: the object's end).
+  int cnn_transitions(control::Phase from) const { return cnn_from_[static_cast<std::size_t>(from)]; }
+  int fallback_transitions(control::Phase from) const {
+    return fallback_from_[static_cast<std::size_t>(from)];
+  }
 
  private:
   PhaseDecision advance(PhaseChange why);
@@ -92,6 +98,7 @@ class PhaseDecider {
   double reached_at_ = 0;
   int attempts_ = 1;
   int cnn_ = 0, fallback_ = 0;
+  std::array<int, control::kPhaseCount> cnn_from_{}, fallback_from_{};
 };
 
 }  // namespace vbc::app
