@@ -189,5 +189,43 @@ TEST(PhaseDecider, BadConfigIsRefused) {
   EXPECT_THROW(PhaseDecider{config}, std::invalid_argument);
 }
 
+// Walks a decider through the CNN-confirmed phases up to `target` (each goal reached with the
+// CNN already voting the next phase), then holds the skill at `target`'s goal.
+PhaseDecider decider_at(Phase target) {
+  PhaseDecider d;
+  d.start_object();
+  double t = 0;
+  for (Phase p = Phase::kApproach; p != target; p = *control::next_phase(p)) {
+    const SkillCommand done = command(p, SkillStatus::kPhaseDone);
+    d.update(&done, p >= Phase::kLift && p <= Phase::kPlace, t);
+    for (int i = 0; i < 7; ++i) d.observe(vote(*control::next_phase(p)));
+    EXPECT_EQ(d.update(&done, p >= Phase::kLift && p <= Phase::kPlace, t + 0.1).change, PhaseChange::kCnn);
+    t += 1;
+  }
+  EXPECT_EQ(d.phase(), target);
+  return d;
+}
+
+TEST(PhaseDecider, OnceTheObjectIsLetGoTheNextApproachCountsAsLater) {
+  // At release's goal, a frame that sees the next object's approach ends release.
+  PhaseDecider release = decider_at(Phase::kRelease);
+  const SkillCommand released = command(Phase::kRelease, SkillStatus::kPhaseDone);
+  EXPECT_EQ(release.update(&released, false, 20.0).change, PhaseChange::kNone);
+  release.observe(vote(Phase::kApproach));
+  const PhaseDecision next = release.update(&released, false, 20.1);
+  EXPECT_EQ(next.change, PhaseChange::kCnn);
+  EXPECT_EQ(next.phase, Phase::kRetreat);
+  EXPECT_EQ(release.cnn_transitions(Phase::kRelease), 1);
+
+  // While the object is still held over the bin, approach is no evidence: place waits for the
+  // fallback.
+  PhaseDecider place = decider_at(Phase::kPlace);
+  const SkillCommand placed = command(Phase::kPlace, SkillStatus::kPhaseDone);
+  EXPECT_EQ(place.update(&placed, true, 20.0).change, PhaseChange::kNone);
+  for (int i = 0; i < 7; ++i) place.observe(vote(Phase::kApproach));
+  EXPECT_EQ(place.update(&placed, true, 20.1).change, PhaseChange::kNone);
+  EXPECT_EQ(place.update(&placed, true, 20.5).change, PhaseChange::kFallback);
+}
+
 }  // namespace
 }  // namespace vbc::app

@@ -324,6 +324,12 @@ void LearnedPolicy::look(const Observation& obs) {
       std::vector<float> p(static_cast<std::size_t>(actions.cols));
       for (int j = 0; j < actions.cols; ++j) p[static_cast<std::size_t>(j)] = actions.at<float>(row, j);
       ep.decider->observe(p);
+      if (spdlog::should_log(spdlog::level::trace)) {  // what the CNN says against what the skill does
+        const auto best = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
+        spdlog::trace("learned: t {:.2f} s, skill in {} ({}), frame says {} ({:.2f}), filter {}", obs.t,
+                      control::phase_name(ep.decider->phase()), ep.last && ep.last->status == control::SkillStatus::kPhaseDone ? "at goal" : "working",
+                      control::phase_name(static_cast<control::Phase>(best)), p[best], control::phase_name(ep.decider->cnn_phase()));
+      }
     }
   }
 }

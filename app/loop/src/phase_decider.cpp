@@ -13,6 +13,13 @@ namespace {
 
 std::size_t index(Phase p) { return static_cast<std::size_t>(p); }
 
+// Whether phase `j` comes after phase `i` in the cycle of one object. Once the object is let
+// go (release, retreat), the next object's approach is later too: the CNN, which sees the
+// empty gripper leave the bin, calls those frames approach more readily than release or retreat.
+bool later_phase(std::size_t i, std::size_t j) {
+  return j > i || (i >= index(Phase::kRelease) && j == index(Phase::kApproach));
+}
+
 }  // namespace
 
 void PhaseDeciderConfig::validate() const {
@@ -43,8 +50,8 @@ void PhaseDecider::observe(const std::vector<float>& action_probabilities) {
   if (reached_ && later_share(action_probabilities) > config_.frame_share) frame_past_ = true;
 }
 
-// The share of a frame's probability on the phases after the current one (after retreat: the
-// next object's approach). 0 for a malformed frame.
+// The share of a frame's probability on the phases after the current one (later_phase). 0 for
+// a malformed frame.
 double PhaseDecider::later_share(const std::vector<float>& p) const {
   if (p.size() != control::kPhaseCount) return 0;
   double total = 0, later = 0;
@@ -52,7 +59,7 @@ double PhaseDecider::later_share(const std::vector<float>& p) const {
   for (std::size_t j = 0; j < p.size(); ++j) {
     if (!std::isfinite(p[j]) || p[j] < 0) return 0;
     total += p[j];
-    if (i + 1 == control::kPhaseCount ? j == 0 : j > i) later += p[j];
+    if (later_phase(i, j)) later += p[j];
   }
   return total > 0 ? later / total : 0;
 }
@@ -60,9 +67,7 @@ double PhaseDecider::later_share(const std::vector<float>& p) const {
 Phase PhaseDecider::cnn_phase() const { return static_cast<Phase>(filter_.phase()); }
 
 bool PhaseDecider::cnn_past(Phase phase) const {
-  const std::size_t f = filter_.phase(), i = index(phase);
-  if (i + 1 == control::kPhaseCount) return f == 0;  // after retreat the vote wraps to approach
-  return f > i;
+  return later_phase(index(phase), filter_.phase());
 }
 
 PhaseDecision PhaseDecider::update(const control::SkillCommand* last, bool holding, double t) {

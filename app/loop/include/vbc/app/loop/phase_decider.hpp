@@ -8,7 +8,8 @@
 /// it ("cnn"): the filtered phase is past it, or, once the goal is reached, one classified
 /// frame puts more than `frame_share` of its probability on the later phases (the goal gate
 /// already rules out a phase entered early, so one confident frame is evidence enough and the
-/// filter's lag of half a window no longer loses the race against the patience). When the
+/// filter's lag of half a window no longer loses the race against the patience). Once the object
+/// is let go (release, retreat), the next object's approach counts as later. When the
 /// CNN has not moved on `patience_s` after the goal was reached, the skill's completion
 /// decides ("fallback", counted). A phase is never entered
 /// before the skill reached the previous one's goal, so a CNN that runs ahead only makes the
