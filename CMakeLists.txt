@@ -11,6 +11,14 @@ endif()
 
 option(VBC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VBC_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+# AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer on every target, the
+# executables and the training module included, so the runtime loads first. Preset "asan"
+# (CMakePresets.json); the suppressions and options are in tests/sanitizers/.
+option(VBC_SANITIZE "Build everything with ASan + LSan + UBSan" OFF)
+if(VBC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(VbcDependencies)

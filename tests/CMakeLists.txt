@@ -2,6 +2,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# `cmake --build B --target vbc_unit_tests`: only the executables of unit-labelled tests (what
+# the sanitizer pass of scripts/test.sh runs).
+add_custom_target(vbc_unit_tests)
+
 # vbc_add_gtest(COMPONENT UNIT LIBS ... [LABELS ...] [SIMBODY] [TIMEOUT s])
 # Builds tests/<COMPONENT>/<UNIT>_test.cpp into test_<COMPONENT>_<UNIT> and registers each
 # test case with the labels "<COMPONENT>" plus LABELS (e.g. slow, integration).
@@ -19,6 +23,9 @@ function(vbc_add_gtest component unit)
     return()
   endif()
   add_executable(${target} ${source})
+  if("unit" IN_LIST ARG_LABELS)
+    add_dependencies(vbc_unit_tests ${target})
+  endif()
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main vbc_warnings)
   target_compile_definitions(${target} PRIVATE
     VBC_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/assets/testdata"
