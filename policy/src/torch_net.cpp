@@ -110,6 +110,9 @@ std::string read_checkpoint_state(const fs::path& file) {
     c10::IValue state;
     root.read("state", state);
     return state.toStringRef();
+  } catch (const c10::Error& e) {  // LibTorch's what() carries its C++ stack trace: not for users
+    throw std::runtime_error("'" + file.string() + "' is not a readable vbc checkpoint: " +
+                             e.what_without_backtrace());
   } catch (const std::exception& e) {
     throw std::runtime_error("'" + file.string() + "' is not a readable vbc checkpoint: " +
                              std::string(e.what()).substr(0, 200));

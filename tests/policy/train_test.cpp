@@ -155,7 +155,8 @@ TEST(Export, CheckpointAloneGivesTheSameOnnx) {
   EXPECT_NO_THROW(PolicyModel::load(dir.path / "exported"));
   std::ofstream(dir.path / "junk.pt") << "not a checkpoint";
   EXPECT_THAT([&] { export_checkpoint(dir.path / "junk.pt", dir.path / "x"); },
-              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("not a readable vbc checkpoint")));
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::AllOf(
+                  HasSubstr("not a readable vbc checkpoint"), ::testing::Not(HasSubstr("Exception raised from")))));
   EXPECT_FALSE(fs::exists(dir.path / "x"));
 }
 
