@@ -15,8 +15,12 @@ option(VBC_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench"
 # executables and the training module included, so the runtime loads first. Preset "asan"
 # (CMakePresets.json); the suppressions and options are in tests/sanitizers/.
 option(VBC_SANITIZE "Build everything with ASan + LSan + UBSan" OFF)
+# UBSan's nonnull-attribute check is off: ViSP 3.5's inline vpArray2D copy constructor
+# (vpArray2D.h:165) calls memcpy(nullptr, nullptr, 0) for every empty vpColVector copied, in
+# vbc's translation units, and recovery is off, so it would stop every servo test.
 if(VBC_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=nonnull-attribute -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -50,8 +50,8 @@ void estimate_parameter_std(const std::vector<BoardView>& views, IntrinsicCalibr
   const int nk = radial ? 5 : 4;
   const int np = nk + 6 * static_cast<int>(views.size());
   Eigen::VectorXd k(nk);
-  k << r.cam.get_px(), r.cam.get_py(), r.cam.get_u0(), r.cam.get_v0(), 0.0;
-  if (radial) k[4] = r.cam.get_kud();
+  k.head<4>() << r.cam.get_px(), r.cam.get_py(), r.cam.get_u0(), r.cam.get_v0();
+  if (radial) k[4] = r.cam.get_kud();  // pinhole: 4 values (5 written past the end, found by ASan)
   const double kdu = radial ? r.cam.get_kdu() : 0.0;
 
   Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(np, np);
