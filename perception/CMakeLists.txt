@@ -6,6 +6,7 @@ vbc_add_component(perception
     src/corner_refinement.cpp
     src/scene_estimator.cpp
     src/scene_registry.cpp
+    src/region_tag_detector.cpp
     src/tag_detector.cpp
     src/tag_family.cpp
     src/tag_pose.cpp

@@ -27,8 +27,9 @@ template <typename T>
   throw std::invalid_argument(os.str());
 }
 
-vpImagePoint to_visp(const double p[2]) {
-  return vpImagePoint(p[1] + kAprilTagToVispPx, p[0] + kAprilTagToVispPx);  // (i=v, j=u)
+// A point of a window whose top-left pixel is (x0, y0) of the image.
+vpImagePoint to_visp(const double p[2], int x0, int y0) {
+  return vpImagePoint(p[1] + y0 + kAprilTagToVispPx, p[0] + x0 + kAprilTagToVispPx);  // (i=v, j=u)
 }
 
 // Intersection of the quad's diagonals (the projection of the tag centre); `fallback` when
@@ -108,23 +109,33 @@ TagDetector::TagDetector(TagDetector&&) noexcept = default;
 TagDetector& TagDetector::operator=(TagDetector&&) noexcept = default;
 
 std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& image) {
+  return detect(image, vpRect(0, 0, image.getWidth(), image.getHeight()));
+}
+
+std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& image, const vpRect& window) {
   if (image.getWidth() == 0 || image.getHeight() == 0 || image.bitmap == nullptr) {
     throw std::invalid_argument("TagDetector::detect: empty image (" +
                                 std::to_string(image.getWidth()) + "x" +
                                 std::to_string(image.getHeight()) + ")");
   }
+  // The window in whole pixels, clipped to the image.
+  const int x0 = std::clamp(static_cast<int>(std::floor(window.getLeft())), 0, static_cast<int>(image.getWidth()));
+  const int y0 = std::clamp(static_cast<int>(std::floor(window.getTop())), 0, static_cast<int>(image.getHeight()));
+  const int x1 = std::clamp(static_cast<int>(std::ceil(window.getLeft() + window.getWidth())), x0,
+                            static_cast<int>(image.getWidth()));
+  const int y1 = std::clamp(static_cast<int>(std::ceil(window.getTop() + window.getHeight())), y0,
+                            static_cast<int>(image.getHeight()));
+  const int w = x1 - x0, h = y1 - y0;
   // libapriltag 3.3 crashes on images of a few pixels (after decimation); none of them can
   // hold a decodable tag anyway.
-  const double decimated_side =
-      std::min(image.getWidth(), image.getHeight()) / config_.quad_decimate;
-  if (std::min(image.getWidth(), image.getHeight()) < kMinSidePx ||
-      decimated_side < kMinSidePx) {
-    return {};
-  }
-  // vpImage rows are contiguous (stride = width). libapriltag reads the buffer only (it copies
-  // before blurring or decimating), so the const_cast is safe.
-  image_u8_t wrapped{static_cast<int32_t>(image.getWidth()), static_cast<int32_t>(image.getHeight()),
-                     static_cast<int32_t>(image.getWidth()), const_cast<uint8_t*>(image.bitmap)};
+  const double decimated_side = std::min(w, h) / config_.quad_decimate;
+  if (std::min(w, h) < static_cast<int>(kMinSidePx) || decimated_side < kMinSidePx) return {};
+  // vpImage rows are contiguous (stride = width): the window is the same buffer with the
+  // image's stride. libapriltag reads the buffer only (it copies before blurring or
+  // decimating), so the const_cast is safe.
+  image_u8_t wrapped{w, h, static_cast<int32_t>(image.getWidth()),
+                     const_cast<uint8_t*>(image.bitmap) + static_cast<std::size_t>(y0) * image.getWidth() +
+                         static_cast<std::size_t>(x0)};
   zarray_t* raw = apriltag_detector_detect(detector_.get(), &wrapped);
   std::unique_ptr<zarray_t, void (*)(zarray_t*)> detections(raw, apriltag_detections_destroy);
 
@@ -138,8 +149,8 @@ std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& imag
       if (families_[f].get() == det->family) d.family = config_.families[f];
     }
     d.id = det->id;
-    for (int c = 0; c < 4; ++c) d.corners[static_cast<std::size_t>(c)] = to_visp(det->p[c]);
-    d.center = to_visp(det->c);
+    for (int c = 0; c < 4; ++c) d.corners[static_cast<std::size_t>(c)] = to_visp(det->p[c], x0, y0);
+    d.center = to_visp(det->c, x0, y0);
     d.decision_margin = det->decision_margin;
     d.hamming = det->hamming;
     if (config_.refine_corners) {
@@ -153,13 +164,17 @@ std::vector<TagDetection> TagDetector::detect(const vpImage<unsigned char>& imag
     out.push_back(d);
   }
   // libapriltag's order depends on threading; make it deterministic.
-  std::sort(out.begin(), out.end(), [](const TagDetection& a, const TagDetection& b) {
+  sort_detections(out);
+  return out;
+}
+
+void sort_detections(std::vector<TagDetection>& detections) {
+  std::sort(detections.begin(), detections.end(), [](const TagDetection& a, const TagDetection& b) {
     if (a.family != b.family) return a.family < b.family;
     if (a.id != b.id) return a.id < b.id;
     if (a.center.get_v() != b.center.get_v()) return a.center.get_v() < b.center.get_v();
     return a.center.get_u() < b.center.get_u();
   });
-  return out;
 }
 
 }  // namespace vbc::perception

@@ -1,4 +1,6 @@
 vbc_add_gtest(perception tag_family LIBS vbc::perception LABELS unit)
+vbc_add_gtest(perception region_tag_detector LIBS vbc::perception visp_io visp_robot apriltag::apriltag
+              LABELS unit)
 vbc_add_gtest(perception tag_detector LIBS vbc::perception visp_io visp_robot apriltag::apriltag
               LABELS unit)
 vbc_add_gtest(perception intrinsic_calibration LIBS vbc::perception visp_robot visp_io opencv_calib3d LABELS unit)

@@ -10,6 +10,7 @@
 
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImagePoint.h>
+#include <visp3/core/vpRect.h>
 
 #include "vbc/perception/tag_family.hpp"
 
@@ -71,6 +72,9 @@ struct TagDetection {
   int hamming = 0;
 };
 
+/// Sorts detections by family, then id, then centre (row, then column): TagDetector's order.
+void sort_detections(std::vector<TagDetection>& detections);
+
 /// Detects AprilTags of the configured families in 8-bit grey images.
 ///
 /// Owns a libapriltag detector and its families. Non-copyable; not thread-safe (one detector
@@ -90,6 +94,11 @@ class TagDetector {
   /// after decimation) hold no decodable tag and give none.
   /// @throws std::invalid_argument if the image is empty.
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
+
+  /// The tags inside `window` (pixels, clipped to the image), with corners in the whole
+  /// image's pixels. The window is not copied. Windows under 8 px a side give none.
+  /// @throws std::invalid_argument if the image is empty.
+  std::vector<TagDetection> detect(const vpImage<unsigned char>& image, const vpRect& window);
 
   const TagDetectorConfig& config() const { return config_; }
 
