@@ -38,6 +38,7 @@ struct SimOptions {
   std::string shard;  // "i/N"; empty: from the environment, else the whole run
   bool profile = false;
   bool no_fallback = false;
+  bool full_frame_detection = false;
 };
 
 struct MergeOptions {
@@ -84,6 +85,7 @@ int run_sim(const SimOptions& o) {
   spec.run.video = o.video;
   spec.run.profile = o.profile;
   spec.policy_options.no_fallback = o.no_fallback;
+  spec.policy_options.full_frame_detection = o.full_frame_detection;
   spec.plots = o.plots;
   spec.jobs = o.jobs > 0 ? o.jobs : (o.video.empty() ? default_jobs(shard) : 1);
   if (!shard.whole()) spdlog::info("sim: shard {} ({}): {} of {} episodes", shard.str(), shard.source, spec.seeds.size(), o.episodes);
@@ -155,6 +157,9 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
   cmd->add_flag("--no-fallback", opts->no_fallback,
                "learned policy: no fallback of the skill's completion after 0.5 s; only the CNN moves "
                "the phase on (the report's learned.fallback_enabled is false)");
+  cmd->add_flag("--full-frame-detection", opts->full_frame_detection,
+               "expert and learned policy: search each camera frame whole for tags, instead of the "
+               "windows around the tags last seen with a periodic full search (slower; to compare)");
   cmd->add_flag("--profile", opts->profile,
                "time every stage of the loop (physics, rendering per camera, the policy's tag "
                "detection, CNN and servo, recording): a table of CPU seconds per simulated second, "

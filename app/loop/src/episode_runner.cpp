@@ -35,23 +35,44 @@ std::vector<std::string> Policy::uses() const {
 }
 
 std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions& options) {
+  constexpr perception::RegionSearchConfig kFullFrame{1};
   if (fs::is_directory(name)) {
     LearnedPolicyConfig config;
     config.decider.fallback = !options.no_fallback;
+    if (options.full_frame_detection) config.scene_search = config.wrist_search = kFullFrame;
     return std::make_unique<LearnedPolicy>(name, config);
   }
   if (options.no_fallback) {
     throw std::invalid_argument("--no-fallback applies to the learned policy (--policy MODEL_DIR), not to '" +
                                 name + "'");
   }
-  if (name == "scripted") return std::make_unique<ScriptedPolicy>();
-  if (name == "expert") return std::make_unique<ExpertPolicy>();
+  if (name == "scripted") {
+    if (options.full_frame_detection) {
+      throw std::invalid_argument("--full-frame-detection applies to the expert and the learned policy, which "
+                                  "detect tags, not to 'scripted'");
+    }
+    return std::make_unique<ScriptedPolicy>();
+  }
+  if (name == "expert") {
+    ExpertConfig config;
+    if (options.full_frame_detection) config.scene_search = config.wrist_search = kFullFrame;
+    return std::make_unique<ExpertPolicy>(config);
+  }
   throw std::invalid_argument("--policy = " + name +
                               ". Violated constraint: a known policy (scripted, expert) or a "
                               "model directory (model.json, model.onnx)");
 }
 
 namespace {
+
+// The profile's sub-stage of a physics step, by the objects the step must integrate.
+const char* physics_state_stage(const sim::World& world) {
+  if (world.grasped_object() >= 0) return "physics/holding an object";
+  for (std::size_t i = 0; i < world.object_count(); ++i) {
+    if (!world.object_asleep(i)) return "physics/objects awake";
+  }
+  return "physics/objects asleep";
+}
 
 policy::CameraSpec camera_spec(const ScenarioCamera& c) {
   policy::CameraSpec s;
@@ -216,6 +237,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   auto step_or_stall = [&](double seconds) {
     try {
       ScopedStage stage(profile, "physics");
+      // Which contacts the integrator resolves: they set its step (BENCHMARKS.md "sim").
+      ScopedStage state(profile, profile != nullptr ? physics_state_stage(world) : "");
       world.step(seconds);
       return true;
     } catch (const sim::SimulationStalled& e) {

@@ -98,7 +98,7 @@ struct ExpertPolicy::Episode {
   const Scenario* scenario = nullptr;
   std::uint64_t seed = 0;
   int wrist = -1, scene = -1;  // camera indices
-  std::unique_ptr<perception::TagDetector> detector;
+  std::unique_ptr<perception::RegionTagDetector> scene_detector, wrist_detector;
   std::unique_ptr<ServoDriver> driver;  // the wrist camera and the skill, one object at a time
   std::vector<int> bin_of;      // bin of each object; -1: not in the plan, left alone
   std::vector<std::size_t> order;  // objects in the order they are handled
@@ -121,6 +121,8 @@ struct ExpertPolicy::Episode {
 ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
   control::validate(config_.skill);
   config_.detector.validate();
+  config_.scene_search.validate();
+  config_.wrist_search.validate();
   if (config_.max_attempts < 1) {
     throw std::invalid_argument("ExpertConfig::max_attempts = " +
                                 std::to_string(config_.max_attempts) +
@@ -140,6 +142,11 @@ ExpertPolicy::~ExpertPolicy() {
   } catch (const std::exception& e) {
     spdlog::warn("expert: {}", e.what());
   }
+}
+
+nlohmann::json ExpertPolicy::report_config() const {
+  return {{"expert", {{"full_search_every", {{"scene", config_.scene_search.full_search_every},
+                                             {"wrist", config_.wrist_search.full_search_every}}}}}};
 }
 
 nlohmann::json ExpertPolicy::episode_stats() const {
@@ -210,7 +217,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   perception::TagDetectorConfig d = config_.detector;
   d.families = scenario_tag_families(cell);
   if (d.families.empty()) d.families.push_back(perception::TagFamily::k36h11);
-  ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep->scene_detector = std::make_unique<perception::RegionTagDetector>(d, config_.scene_search);
+  ep->wrist_detector = std::make_unique<perception::RegionTagDetector>(d, config_.wrist_search);
   ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
                                                       config_.skill.servo.max_joint_acceleration);
   ep_ = std::move(ep);
@@ -249,7 +257,7 @@ Action ExpertPolicy::act(const Observation& obs) {
       std::vector<perception::TagDetection> scene_tags;
       {
         ScopedStage stage(obs.profile, "policy/tag detection scene");
-        scene_tags = ep.detector->detect(to_grey(obs.images[ep.scene]));
+        scene_tags = ep.scene_detector->detect(to_grey(obs.images[ep.scene]));
       }
       ScopedStage stage(obs.profile, "policy/tag pose scene");
       for (const perception::TagDetection& d : scene_tags) {
@@ -352,7 +360,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
     if (wrist_seen) {
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
-      tags = ep.detector->detect(to_grey(obs.images[ep.wrist]));
+      tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
     }
     auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
       for (const auto& [d, b_M_t] : ep.scene_tags) {

@@ -41,6 +41,8 @@ bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const
 void LearnedPolicyConfig::validate() const {
   control::validate(skill);
   detector.validate();
+  scene_search.validate();
+  wrist_search.validate();
   decider.validate();
   auto fail = [](const char* field, double value, const char* rule) {
     std::ostringstream msg;
@@ -76,7 +78,7 @@ struct LearnedPolicy::Episode {
   ClassBins classes;
   std::vector<sim::TagConfig> known_tags;  // object tags listed in the scenario (family, id, size)
   double default_tag_size = 0;             // the object tags' size when they all share one
-  std::unique_ptr<perception::TagDetector> detector;
+  std::unique_ptr<perception::RegionTagDetector> scene_detector, wrist_detector;
   std::unique_ptr<PhaseDecider> decider;
   std::unique_ptr<ServoDriver> driver;
   std::unique_ptr<control::JointHoming> homing;  // back to the start posture between objects
@@ -146,7 +148,8 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
     if (ep->default_tag_size == 0) ep->default_tag_size = o.tag.size;
     if (ep->default_tag_size != o.tag.size) ep->default_tag_size = -1;  // sizes differ: by id only
   }
-  ep->detector = std::make_unique<perception::TagDetector>(d);
+  ep->scene_detector = std::make_unique<perception::RegionTagDetector>(d, config_.scene_search);
+  ep->wrist_detector = std::make_unique<perception::RegionTagDetector>(d, config_.wrist_search);
   ep->decider = std::make_unique<PhaseDecider>(config_.decider);
   ep->homing = std::make_unique<control::JointHoming>(config_.home, config_.skill.servo.max_joint_velocity,
                                                       config_.skill.servo.max_joint_acceleration);
@@ -180,7 +183,11 @@ nlohmann::json LearnedPolicy::episode_stats() const {
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
-  return {{"learned", {{"scene_every_ticks", config_.scene_every}, {"fallback_enabled", config_.decider.fallback}}}};
+  return {{"learned",
+           {{"scene_every_ticks", config_.scene_every},
+            {"fallback_enabled", config_.decider.fallback},
+            {"full_search_every", {{"scene", config_.scene_search.full_search_every},
+                                   {"wrist", config_.wrist_search.full_search_every}}}}}};
 }
 
 nlohmann::json LearnedPolicy::stats() const {
@@ -207,7 +214,7 @@ void LearnedPolicy::look(const Observation& obs) {
   std::vector<perception::TagDetection> detections;
   {
     ScopedStage stage(obs.profile, "policy/tag detection scene");
-    detections = ep.detector->detect(to_grey(frame));
+    detections = ep.scene_detector->detect(to_grey(frame));
   }
   std::optional<ScopedStage> pose_stage(std::in_place, obs.profile, "policy/tag pose and tracks scene");
   locate_scene_camera(obs, detections);
@@ -488,7 +495,7 @@ Action LearnedPolicy::act(const Observation& obs) {
     const bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
     if (wrist_seen) {
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
-      tags = ep.detector->detect(to_grey(obs.images[wrist]));
+      tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
     }
     ScopedStage servo_stage(obs.profile, "policy/servo");
     const control::SkillCommand cmd =

@@ -175,6 +175,9 @@ class EpisodeRunner {
 /// Options of make_policy that change a policy's behaviour (and so its report).
 struct PolicyOptions {
   bool no_fallback = false;  ///< learned policy: only the CNN moves the phase on
+  /// Expert and learned policy: search every camera frame whole for tags, instead of the
+  /// windows around the tags last seen (slower; for comparison).
+  bool full_frame_detection = false;
 };
 std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions& options = {});
 

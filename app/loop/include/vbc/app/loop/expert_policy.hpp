@@ -22,6 +22,7 @@
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/control/joint_homing.hpp"
 #include "vbc/control/pick_place_skill.hpp"
+#include "vbc/perception/region_tag_detector.hpp"
 #include "vbc/perception/tag_detector.hpp"
 
 namespace vbc::app {
@@ -30,6 +31,12 @@ namespace vbc::app {
 struct ExpertConfig {
   control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
   perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  /// Detection in windows around the tags last seen, per camera. The scene camera's tags
+  /// stand still but for the one handled: a full search every 4th look (2 s).
+  perception::RegionSearchConfig scene_search{4};
+  /// The wrist camera: a full search every 10th tick (a third of a second at 30 Hz) finds the
+  /// tags that come into view.
+  perception::RegionSearchConfig wrist_search{10};
   int max_attempts = 3;       ///< tries per object (a failed phase restarts it)
   int scene_every = 15;       ///< re-detect in the scene camera every this many ticks
   /// Between objects the arm returns to its start posture in joint space, within the skill's
@@ -94,6 +101,8 @@ class ExpertPolicy : public Policy {
   void flush_plot();
   /// {"grasps": [...]}: this episode's grasp alignments (grasp_alignment_report's entries).
   nlohmann::json episode_stats() const override;
+  /// {"expert": {"full_search_every": {"scene", "wrist"}}}
+  nlohmann::json report_config() const override;
   void finish_run() override { flush_plot(); }
 
  private:

@@ -36,6 +36,7 @@
 #include "vbc/app/loop/phase_decider.hpp"
 #include "vbc/control/joint_homing.hpp"
 #include "vbc/control/skill_config.hpp"
+#include "vbc/perception/region_tag_detector.hpp"
 #include "vbc/perception/tag_detector.hpp"
 
 namespace vbc::app {
@@ -43,6 +44,11 @@ namespace vbc::app {
 struct LearnedPolicyConfig {
   control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
   perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  /// Detection in windows around the tags last seen, per camera: a full search of the scene
+  /// camera every 10th look (1 s at the default scene_every), of the wrist camera every 10th
+  /// tick (a third of a second).
+  perception::RegionSearchConfig scene_search{10};
+  perception::RegionSearchConfig wrist_search{10};
   PhaseDeciderConfig decider;              ///< the CNN phase vote and the skill's completion
   /// Between objects the arm returns to its start posture in joint space (as the expert).
   control::JointHomingConfig home;
