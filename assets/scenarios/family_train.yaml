@@ -98,8 +98,8 @@ physics:
   integrator_accuracy: 1.0e-4           # Runge-Kutta-Merson
   contact_stiffness: 1.0e6
   contact_dissipation: 1.0
-  sleep_resting_objects: true          # lock resting objects (exact: nothing pushes them)
-  sleep_wake_distance: 0.05            # ... unless the TCP comes this close to one
+  sleep_resting_objects: true          # lock resting objects (exact: nothing but the grasp moves them)
+  sleep_wake_distance: 0               # no waking by the TCP: only the grasp moves them
 
 time_limit: 60                          # simulated seconds per episode
 control_rate: 30                        # policy ticks per second (the camera rate)

@@ -233,7 +233,7 @@ void SimConfig::validate() const {
   if (!(min_object_clearance >= 0)) violated("min_object_clearance", num(min_object_clearance), "min_object_clearance >= 0");
   require_positive("event_period", event_period);
   if (max_steps_per_call < 1) violated("max_steps_per_call", std::to_string(max_steps_per_call), "max_steps_per_call >= 1");
-  require_positive("sleep_wake_distance", sleep_wake_distance);
+  if (!(sleep_wake_distance >= 0)) violated("sleep_wake_distance", num(sleep_wake_distance), "sleep_wake_distance >= 0");
   require_positive("sleep_speed", sleep_speed);
   if (!(sleep_delay >= 0)) violated("sleep_delay", num(sleep_delay), "sleep_delay >= 0");
   require_positive("grasp.max_center_offset", grasp.max_center_offset);

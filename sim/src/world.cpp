@@ -688,7 +688,8 @@ void World::Impl::update_sleep() {
   std::vector<int> change(objects.size(), 0);  // +1 lock, -1 unlock
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const MobilizedBody& mb = matter.getMobilizedBody(objects[i].body);
-    const bool near = (mb.getBodyOriginLocation(s) - p_tcp).norm() < config.sleep_wake_distance ||
+    const bool near = (config.sleep_wake_distance > 0 &&
+                       (mb.getBodyOriginLocation(s) - p_tcp).norm() < config.sleep_wake_distance) ||
                       int(i) == grasped;
     if (asleep[i]) {
       if (near) change[i] = -1;

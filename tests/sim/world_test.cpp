@@ -113,14 +113,27 @@ TEST(World, ObjectsRestOnTheTable) {
   }
 }
 
-TEST(World, RestingObjectsSleepAndWakeWhenTheGripperComes) {
+TEST(World, RestingObjectsSleepAndStayAsleepUnderTheGripper) {
   World world(cell());
   world.step(1.0);
   for (std::size_t i = 0; i < world.object_count(); ++i) {
     EXPECT_TRUE(world.object_asleep(i)) << world.config().objects[i].name << " v " << world.object_speed(i) << " w " << world.object_angular_speed(i);
   }
   const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
-  // Within sleep_wake_distance (5 cm) of the box centre: the box wakes, the pen 14 cm away not.
+  // 4 cm above the box centre: only the grasp wakes it (sleep_wake_distance 0).
+  ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3], w_M_box[2][3] + 0.04, 0.3),
+                       0.08, 5.0));
+  EXPECT_TRUE(world.object_asleep(0));
+  EXPECT_EQ((world.w_M_o(0).getTranslationVector() - w_M_box.getTranslationVector()).frobeniusNorm(), 0.0);
+}
+
+TEST(World, AWakeDistanceWakesTheObjectUnderTheGripper) {
+  SimConfig c = cell();
+  c.sleep_wake_distance = 0.05;
+  World world(c);
+  world.step(1.0);
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  // Within 5 cm of the box centre: the box wakes, the pen 14 cm away not.
   ASSERT_TRUE(move_tcp(world, top_down(w_M_box[0][3], w_M_box[1][3], w_M_box[2][3] + 0.04, 0.3),
                        0.08, 5.0));
   EXPECT_FALSE(world.object_asleep(0));

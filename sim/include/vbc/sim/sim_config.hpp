@@ -116,11 +116,10 @@ struct SimConfig {
   double contact_dissipation = 1.0;     ///< Hunt-Crossley dissipation [s/m]
   double transition_velocity = 1e-3;    ///< stiction transition velocity [m/s]
   double min_object_clearance = 0.01;   ///< min gap between object footprints [m]
-  /// Resting objects far from the gripper are locked in place ("asleep", as game engines
-  /// deactivate bodies): their stiff contact then no longer limits the integrator's step.
-  /// Exact here: nothing but the grasp weld acts on a resting object (fingers and objects do
-  /// not collide), and it wakes the object; an object also wakes when the TCP comes within
-  /// sleep_wake_distance of its centre.
+  /// Resting objects are locked in place ("asleep", as game engines deactivate bodies):
+  /// their stiff contact then no longer limits the integrator's step. Exact here: nothing but
+  /// the grasp weld acts on a resting object (fingers and objects do not collide; of two
+  /// objects only two spheres could, and spheres are never grasped), and the grasp wakes it.
   bool sleep_resting_objects = true;
   /// World::step() checks grasp, release and sleep at least this often [s].
   double event_period = 0.034;
@@ -129,7 +128,10 @@ struct SimConfig {
   /// whole sort3 episode 4,000 to 9,000). A can pressed into a bin floor by a wrong grasp
   /// height crawled 4 s of simulated time in 8 min of wall time (sort3_variant, learned policy).
   long max_steps_per_call = 5000;
-  double sleep_wake_distance = 0.05;  ///< [m], TCP to object centre
+  /// An object also wakes when the TCP comes this close to its centre [m]; 0 = never (the
+  /// default: with no finger contact, only the grasp can move it). An awake object resting
+  /// under the gripper cost 49 ms of CPU per 1/30 s tick (BENCHMARKS.md "closed loop").
+  double sleep_wake_distance = 0.0;
   double sleep_speed = 2e-3;          ///< below this speed [m/s] (and 10x it in rad/s) ...
   double sleep_delay = 0.1;           ///< ... for this long [s], an object falls asleep
 
