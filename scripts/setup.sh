@@ -9,7 +9,7 @@ PACKAGES=(
   libsimbody-dev liburdfdom-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libonnx-dev libprotobuf-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
-  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev libmujoco-dev
   libopenmpi-dev openmpi-bin
   ffmpeg time
 )
