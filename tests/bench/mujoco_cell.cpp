@@ -181,6 +181,17 @@ void MujocoCell::step(double dt) {
   update_grasp();
 }
 
+std::array<double, 3> MujocoCell::tcp_position() const {
+  const double* p = data_->xpos + 3 * tcp_body_;  // step() ends with mj_kinematics
+  return {p[0], p[1], p[2]};
+}
+
+std::vector<double> MujocoCell::arm_q() const {
+  std::vector<double> q;
+  for (const Joint& j : arm_) q.push_back(data_->qpos[j.qpos]);
+  return q;
+}
+
 std::array<double, 3> MujocoCell::object_position(std::size_t i) const {
   // qpos, not xpos: after mj_step2 the kinematics are those of the step's start
   const int adr = model_->jnt_qposadr[model_->body_jntadr[object_bodies_.at(i)]];

@@ -20,6 +20,10 @@ struct MujocoOptions {
   std::string integrator = "Euler";              ///< Euler | RK4 | implicit
   std::array<double, 2> solref = {0.02, 1.0};    ///< contacts and welds: time constant, damping
   std::array<double, 5> solimp = {0.9, 0.95, 0.001, 0.5, 2};
+  /// The grasp welds' own settings (vbc's weld is a hard, projected constraint; MuJoCo's is
+  /// soft: the default lets a held object sag).
+  std::array<double, 2> weld_solref = {0.02, 1.0};
+  std::array<double, 5> weld_solimp = {0.9, 0.95, 0.001, 0.5, 2};
 };
 
 /// The MJCF text of `cell`: the arm is the URDF as MuJoCo's own URDF parser converts it
@@ -59,6 +63,10 @@ class MujocoCell {
   long long steps() const { return steps_; }
   /// Active contacts at the last step.
   int contacts() const { return data_->ncon; }
+  /// Position of the TCP link in the world [m] (after the last step's kinematics).
+  std::array<double, 3> tcp_position() const;
+  /// Arm joint positions [rad], root first.
+  std::vector<double> arm_q() const;
   /// Position of object i's frame in the world [m].
   std::array<double, 3> object_position(std::size_t i) const;
   /// Index of the welded object, or -1.

@@ -84,8 +84,8 @@ std::array<double, 3> inertia(const sim::ObjectConfig& o) {
   return {0, 0, 0};
 }
 
-std::string solver_attrs(const MujocoOptions& o) {
-  return "solref=\"" + join(o.solref.data(), 2) + "\" solimp=\"" + join(o.solimp.data(), 5) + "\"";
+std::string solver_attrs(const std::array<double, 2>& solref, const std::array<double, 5>& solimp) {
+  return "solref=\"" + join(solref.data(), 2) + "\" solimp=\"" + join(solimp.data(), 5) + "\"";
 }
 
 // Where `what` starts in `text` (from `from`), or throws.
@@ -123,7 +123,8 @@ mjModel* load_mjcf(const std::string& mjcf) {
 
 std::string make_mjcf(const sim::SimConfig& cell, const std::string& urdf_mjcf,
                       const MujocoOptions& options) {
-  const std::string solver = solver_attrs(options);
+  const std::string solver = solver_attrs(options.solref, options.solimp);
+  const std::string weld_solver = solver_attrs(options.weld_solref, options.weld_solimp);
   std::ostringstream os;
   os.precision(17);
   const std::size_t wb = find_or_throw(urdf_mjcf, "<worldbody>");
@@ -175,7 +176,7 @@ std::string make_mjcf(const sim::SimConfig& cell, const std::string& urdf_mjcf,
   for (std::size_t i = 0; i < cell.objects.size(); ++i) {
     // vbc's grasp weld; relpose is set when it is enabled (MujocoCell::update_grasp)
     eq << "    <weld name=\"grasp_" << i << "\" body1=\"" << cell.arm.tcp_link << "\" body2=\"object_"
-       << i << "\" relpose=\"0 0 0 1 0 0 0\" active=\"false\" " << solver << "/>\n";
+       << i << "\" relpose=\"0 0 0 1 0 0 0\" active=\"false\" " << weld_solver << "/>\n";
   }
   eq << "  </equality>\n";
   const std::size_t close = text.rfind("</mujoco>");

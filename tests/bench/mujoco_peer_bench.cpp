@@ -42,9 +42,15 @@ sim::SimConfig awake_cell() {
   return cfg;
 }
 
-bench::MujocoOptions mujoco_options(benchmark::State& state) {
+// Arguments: MuJoCo's steps per second; for the grasp, then 1 for a stiff weld (as hard as
+// MuJoCo allows at that timestep: time constant 2 dt, impedance 0.99 to 0.999), 0 for the default.
+bench::MujocoOptions mujoco_options(benchmark::State& state, bool grasp = false) {
   bench::MujocoOptions o;
-  o.timestep = 1.0 / double(state.range(0));  // the argument: steps per second
+  o.timestep = 1.0 / double(state.range(0));
+  if (grasp && state.range(1)) {
+    o.weld_solref = {2 * o.timestep, 1.0};
+    o.weld_solimp = {0.99, 0.999, 0.001, 0.5, 2};
+  }
   return o;
 }
 
@@ -55,11 +61,15 @@ std::string simbody_label(const sim::SimConfig& c) {
   return s;
 }
 
-std::string mujoco_label(const bench::MujocoOptions& o) {
-  char s[160];
-  std::snprintf(s, sizeof s, "MuJoCo %s dt %g s, solref %g %g, solimp %g %g %g %g %g",
-                o.integrator.c_str(), o.timestep, o.solref[0], o.solref[1], o.solimp[0],
-                o.solimp[1], o.solimp[2], o.solimp[3], o.solimp[4]);
+std::string mujoco_label(const bench::MujocoOptions& o, bool weld = false) {
+  char s[240];
+  int n = std::snprintf(s, sizeof s, "MuJoCo %s dt %g s, solref %g %g, solimp %g %g %g %g %g",
+                        o.integrator.c_str(), o.timestep, o.solref[0], o.solref[1], o.solimp[0],
+                        o.solimp[1], o.solimp[2], o.solimp[3], o.solimp[4]);
+  if (weld) {
+    std::snprintf(s + n, sizeof s - n, "; weld solref %g %g, solimp %g %g", o.weld_solref[0],
+                  o.weld_solref[1], o.weld_solimp[0], o.weld_solimp[1]);
+  }
   return s;
 }
 
@@ -204,6 +214,7 @@ struct SimbodyEngine {
   void command(const vpColVector& qdot, double opening) { w.arm().command(qdot, opening); }
   void step(double dt) { w.step(dt); }
   vpTranslationVector held() const { return w.w_M_o(kHeld).getTranslationVector(); }
+  vpTranslationVector tcp() const { return w.w_M_tcp().getTranslationVector(); }
   bool holding() const { return w.grasped_object() == int(kHeld); }
 };
 struct MujocoEngine {
@@ -216,11 +227,16 @@ struct MujocoEngine {
     const std::array<double, 3> p = m.object_position(kHeld);
     return vpTranslationVector(p[0], p[1], p[2]);
   }
+  vpTranslationVector tcp() const {
+    const std::array<double, 3> p = m.tcp_position();
+    return vpTranslationVector(p[0], p[1], p[2]);
+  }
   bool holding() const { return m.grasped_object() == int(kHeld); }
 };
 
 struct Trace {
   std::vector<vpTranslationVector> held;  // object position after each 1/30 s tick
+  std::vector<vpTranslationVector> tcp;   // TCP position after each tick
   std::vector<char> holding;
   double cpu_s = 0;
 };
@@ -238,6 +254,7 @@ Trace play(Engine e, const std::vector<Segment>& script, const vpColVector& q0) 
     for (int k = 0; k < ticks; ++k) {
       e.step(kFrame);
       tr.held.push_back(e.held());
+      tr.tcp.push_back(e.tcp());
       tr.holding.push_back(e.holding());
     }
     from = s.goal;
@@ -253,7 +270,7 @@ double first_hold_time(const Trace& t) {
 
 void BM_ScriptedGrasp(benchmark::State& state) {
   const sim::SimConfig cfg = awake_cell();
-  const bench::MujocoOptions opt = mujoco_options(state);
+  const bench::MujocoOptions opt = mujoco_options(state, true);
   const std::vector<Segment> script = grasp_script(cfg);
   Trace a, b;
   for (auto _ : state) {
@@ -266,21 +283,29 @@ void BM_ScriptedGrasp(benchmark::State& state) {
     state.SkipWithError("an engine does not hold the red box at the end of the script");
     return;
   }
-  double max_all = 0, sq_all = 0, max_held = 0, sq_held = 0;
+  // Position differences between the engines, each 1/30 s: the held object over the whole
+  // script, while both hold it, while it rests (neither holds it), and the TCP (how much of
+  // the object's difference is the arm's).
+  double max_all = 0, sq_all = 0, max_held = 0, sq_held = 0, max_rest = 0, max_tcp = 0;
   int n_held = 0;
   for (std::size_t k = 0; k < a.held.size(); ++k) {
     const double d = (a.held[k] - b.held[k]).frobeniusNorm();
     max_all = std::max(max_all, d);
     sq_all += d * d;
+    max_tcp = std::max(max_tcp, (a.tcp[k] - b.tcp[k]).frobeniusNorm());
     if (a.holding[k] && b.holding[k]) {
       max_held = std::max(max_held, d);
       sq_held += d * d;
       ++n_held;
+    } else if (!a.holding[k] && !b.holding[k]) {
+      max_rest = std::max(max_rest, d);
     }
   }
   const double sim_s = kFrame * double(a.held.size());
   state.counters["held_max_diff_m"] = max_held;
   state.counters["held_rms_diff_m"] = std::sqrt(sq_held / std::max(1, n_held));
+  state.counters["rest_max_diff_m"] = max_rest;
+  state.counters["tcp_max_diff_m"] = max_tcp;
   state.counters["script_max_diff_m"] = max_all;
   state.counters["script_rms_diff_m"] = std::sqrt(sq_all / double(a.held.size()));
   state.counters["grasp_t_simbody_s"] = first_hold_time(a);
@@ -290,16 +315,22 @@ void BM_ScriptedGrasp(benchmark::State& state) {
   state.counters["lift_mujoco_m"] = b.held.back()[2] - z0;
   state.counters["simbody_cpu_s_per_sim_s"] = a.cpu_s / sim_s;
   state.counters["mujoco_cpu_s_per_sim_s"] = b.cpu_s / sim_s;
-  state.SetLabel(mujoco_label(opt));
+  state.SetLabel(mujoco_label(opt, true));
 }
 
 }  // namespace
 
-// The argument is MuJoCo's steps per second: 500 (its default timestep, 2 ms) and 600 (1/600 s
-// divides the 1/30 s tick, so both engines' commands and samples fall at the same instants).
+// MuJoCo's steps per second: 500 (its default timestep, 2 ms), 600 (1/600 s divides the 1/30 s
+// tick, so both engines' commands and samples fall at the same instants) and 2400 (the grasp's
+// convergence in dt).
 BENCHMARK(BM_Simbody_HoldAwake)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MuJoCo_HoldAwake)->Arg(500)->Arg(600)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SideBySide_HoldAwake)->Arg(500)->Arg(600)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ScriptedGrasp)->Arg(600)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScriptedGrasp)
+    ->Args({600, 0})
+    ->Args({600, 1})
+    ->Args({2400, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
