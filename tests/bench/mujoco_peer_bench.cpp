@@ -111,9 +111,11 @@ void BM_MuJoCo_HoldAwake(benchmark::State& state) {
 
 // Both engines stepped in turn in each iteration, each timed by its own thread CPU time: the
 // ratio then compares them under the same machine load.
-void BM_SideBySide_HoldAwake(benchmark::State& state) {
+void run_side_by_side(benchmark::State& state, bool simbody_asleep) {
   const bench::MujocoOptions opt = mujoco_options(state);
-  sim::World world(awake_cell());
+  sim::SimConfig simbody_cell = awake_cell();
+  simbody_cell.sleep_resting_objects = simbody_asleep;
+  sim::World world(simbody_cell);
   bench::MujocoCell cell(awake_cell(), opt);
   hold(world);
   hold(cell);
@@ -136,6 +138,11 @@ void BM_SideBySide_HoldAwake(benchmark::State& state) {
   state.counters["within_3x"] = ratio <= kTarget ? 1 : 0;
   state.SetLabel(mujoco_label(opt));
 }
+
+void BM_SideBySide_HoldAwake(benchmark::State& s) { run_side_by_side(s, false); }
+// Reference, not issue 13's measure: vbc as it runs by default, resting objects asleep
+// (locked), against MuJoCo 2.2 with its objects awake (it has no sleeping).
+void BM_SideBySide_SimbodyAsleep(benchmark::State& s) { run_side_by_side(s, true); }
 
 // ---------------------------------------------------------------------------------------------
 // Scripted grasp
@@ -326,6 +333,7 @@ void BM_ScriptedGrasp(benchmark::State& state) {
 BENCHMARK(BM_Simbody_HoldAwake)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MuJoCo_HoldAwake)->Arg(500)->Arg(600)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SideBySide_HoldAwake)->Arg(500)->Arg(600)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SideBySide_SimbodyAsleep)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScriptedGrasp)
     ->Args({600, 0})
     ->Args({600, 1})
