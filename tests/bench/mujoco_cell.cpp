@@ -69,7 +69,8 @@ MujocoCell::MujocoCell(const sim::SimConfig& cell, const MujocoOptions& options)
   if (flange < 0 || tcp_body_ < 0) throw std::runtime_error("MujocoCell: no flange or tcp body");
   std::vector<std::string> names;
   for (int b = flange; b > 0; b = model_->body_parentid[b]) {
-    for (int j = model_->body_jntadr[b] + model_->body_jntnum[b] - 1; j >= model_->body_jntadr[b]; --j) {
+    for (int j = model_->body_jntadr[b] + model_->body_jntnum[b] - 1; j >= model_->body_jntadr[b];
+         --j) {
       if (j >= 0) names.insert(names.begin(), mj_id2name(model_, mjOBJ_JOINT, j));
     }
   }
@@ -97,8 +98,7 @@ MujocoCell::MujocoCell(const sim::SimConfig& cell, const MujocoOptions& options)
   for (std::size_t i = 0; i < arm_.size() && i < cell_.arm.q_initial.size(); ++i) {
     data_->qpos[arm_[i].qpos] = cell_.arm.q_initial[i];
   }
-  const double f0 =
-      std::clamp(cell_.arm.initial_gripper_opening / 2, finger_.lower, finger_.upper);
+  const double f0 = std::clamp(cell_.arm.initial_gripper_opening / 2, finger_.lower, finger_.upper);
   data_->qpos[finger_.qpos] = f0;
   for (const auto& [name, u] : urdf->joints_) {
     if (u->mimic && u->mimic->joint_name == cell_.arm.gripper_joint) {
@@ -133,8 +133,8 @@ void MujocoCell::command(const std::vector<double>& qdot, double opening) {
   t_ref_ = t;
   gripper_cmd_ = std::clamp(opening, 0.0, 2 * finger_.upper);
   // Pads rest on the held object instead of closing through it (as World).
-  finger_target_ = grasped_ >= 0 ? std::max(gripper_cmd_, width_across(grasped_)) / 2
-                                 : gripper_cmd_ / 2;
+  finger_target_ =
+      grasped_ >= 0 ? std::max(gripper_cmd_, width_across(grasped_)) / 2 : gripper_cmd_ / 2;
 }
 
 void MujocoCell::control() {
@@ -159,8 +159,8 @@ void MujocoCell::control() {
     const double qd = std::clamp(q_ref_[i] + qdot_des_[i] * (t - t_ref_), j.lower, j.upper);
     const bool at_limit = qd <= j.lower || qd >= j.upper;
     const double ud = at_limit ? 0.0 : qdot_des_[i];
-    const double tau = j.kp * (qd - d->qpos[j.qpos]) + j.kd * (ud - d->qvel[j.dof]) +
-                       gravity_comp_[j.dof];
+    const double tau =
+        j.kp * (qd - d->qpos[j.qpos]) + j.kd * (ud - d->qvel[j.dof]) + gravity_comp_[j.dof];
     d->qfrc_applied[j.dof] = std::clamp(tau, -j.effort, j.effort);
   }
   const double qd = std::clamp(finger_des(t), finger_.lower, finger_.upper);
@@ -208,10 +208,14 @@ double MujocoCell::width_across(std::size_t i) const {
     return len * cos + diameter * std::sqrt(std::max(0.0, 1 - cos * cos));
   };
   switch (o.shape) {
-    case sim::ObjectShape::kBox: return o.size[0] * c[0] + o.size[1] * c[1] + o.size[2] * c[2];
-    case sim::ObjectShape::kCylinder: return round(o.size[2], o.size[0], c[2]);
-    case sim::ObjectShape::kSphere: return o.size[0];
-    case sim::ObjectShape::kPen: return round(o.size[0], o.size[1], c[0]);
+    case sim::ObjectShape::kBox:
+      return o.size[0] * c[0] + o.size[1] * c[1] + o.size[2] * c[2];
+    case sim::ObjectShape::kCylinder:
+      return round(o.size[2], o.size[0], c[2]);
+    case sim::ObjectShape::kSphere:
+      return o.size[0];
+    case sim::ObjectShape::kPen:
+      return round(o.size[0], o.size[1], c[0]);
   }
   return 0;
 }

@@ -1,7 +1,8 @@
 #pragma once
 // vbc's simulated cell rebuilt in MuJoCo 2.2, for the physics peer benchmark
 // (mujoco_peer_bench.cpp, issue 13): the same URDF arm under the same joint controller, the
-// same table and objects, the same grasp weld. What differs is listed in make_mjcf().
+// same table and objects, the same grasp weld. What is not the same (contact law, soft
+// constraints, integrator) is listed in BENCHMARKS.md "### physics peer".
 
 #include <array>
 #include <string>
@@ -16,9 +17,9 @@ namespace vbc::bench {
 /// MuJoCo's solver settings for the cell (defaults of MuJoCo 2.2.2, XMLreference), reported
 /// next to its cost.
 struct MujocoOptions {
-  double timestep = 0.002;                       ///< [s]
-  std::string integrator = "Euler";              ///< Euler | RK4 | implicit
-  std::array<double, 2> solref = {0.02, 1.0};    ///< contacts and welds: time constant, damping
+  double timestep = 0.002;                     ///< [s]
+  std::string integrator = "Euler";            ///< Euler | RK4 | implicit
+  std::array<double, 2> solref = {0.02, 1.0};  ///< contacts and welds: time constant, damping
   std::array<double, 5> solimp = {0.9, 0.95, 0.001, 0.5, 2};
   /// The grasp welds' own settings (vbc's weld is a hard, projected constraint; MuJoCo's is
   /// soft: the default lets a held object sag).

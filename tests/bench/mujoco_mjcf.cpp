@@ -34,7 +34,10 @@ struct TempFile {
       : path(fs::temp_directory_path() / ("vbc_mj_" + std::to_string(::getpid()) + "_" + name)) {
     std::ofstream(path) << text;
   }
-  ~TempFile() { std::error_code ec; fs::remove(path, ec); }
+  ~TempFile() {
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
   fs::path path;
 };
 
@@ -175,8 +178,9 @@ std::string make_mjcf(const sim::SimConfig& cell, const std::string& urdf_mjcf,
   }
   for (std::size_t i = 0; i < cell.objects.size(); ++i) {
     // vbc's grasp weld; relpose is set when it is enabled (MujocoCell::update_grasp)
-    eq << "    <weld name=\"grasp_" << i << "\" body1=\"" << cell.arm.tcp_link << "\" body2=\"object_"
-       << i << "\" relpose=\"0 0 0 1 0 0 0\" active=\"false\" " << weld_solver << "/>\n";
+    eq << "    <weld name=\"grasp_" << i << "\" body1=\"" << cell.arm.tcp_link
+       << "\" body2=\"object_" << i << "\" relpose=\"0 0 0 1 0 0 0\" active=\"false\" "
+       << weld_solver << "/>\n";
   }
   eq << "  </equality>\n";
   const std::size_t close = text.rfind("</mujoco>");
