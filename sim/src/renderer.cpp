@@ -1,5 +1,7 @@
 #include "vbc/sim/renderer.hpp"
 
+#include "vbc/sim/pixel_noise.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -269,7 +271,7 @@ void RenderConfig::validate() const {
 
 struct Renderer::Impl {
   RenderConfig config;
-  cv::RNG rng;
+  PixelNoise noise;
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   GLuint program = 0;
@@ -443,7 +445,7 @@ Renderer::Renderer(RenderConfig config) : impl_(std::make_unique<Impl>()) {
   config.validate();
   Impl& r = *impl_;
   r.config = config;
-  r.rng = cv::RNG(config.noise_seed);
+  r.noise = PixelNoise(config.noise_sigma, config.noise_seed);
   r.open_display();
   const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
   const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
@@ -492,7 +494,7 @@ const RenderConfig& Renderer::config() const { return impl_->config; }
 void Renderer::set_config(const RenderConfig& config) {
   config.validate();
   impl_->config = config;
-  impl_->rng = cv::RNG(config.noise_seed);
+  impl_->noise = PixelNoise(config.noise_sigma, config.noise_seed);
   // A new episode brings its own textures (the table's is drawn per seed): drop the cached
   // ones, so memory stays flat over many episodes.
   impl_->make_current();
@@ -526,15 +528,16 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
   // ViSP puts pixel centres at integers, GL at +0.5: shift the principal point by half a pixel.
   const double cx = view.cam.get_u0() + 0.5, cy = view.cam.get_v0() + 0.5;
   Mat4 P{};
+  // Clip-space y is flipped (P[5], P[9] negated), so GL's bottom-up rows come out in image
+  // order: read back straight into the BGR image, without a flip pass.
   P[0] = float(2 * fx / w);
-  P[5] = float(2 * fy / h);
+  P[5] = float(-2 * fy / h);
   P[8] = float(1 - 2 * cx / w);
-  P[9] = float(2 * cy / h - 1);
+  P[9] = float(1 - 2 * cy / h);
   P[10] = float(-(f + n) / (f - n));
   P[11] = -1;
   P[14] = float(-2 * f * n / (f - n));
-  // GL eye: y up, looking down -z = the ViSP camera turned by pi about x. Rows come out
-  // bottom-up and are flipped after read-back.
+  // GL eye: y up, looking down -z = the ViSP camera turned by pi about x.
   const vpHomogeneousMatrix w_M_eye = view.w_M_c * vpHomogeneousMatrix(0, 0, 0, M_PI, 0, 0);
   const Mat4 PV = mul(P, to_gl(w_M_eye.inverse()));
 
@@ -622,15 +625,11 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  cv::Mat rgba(int(h), int(w), CV_8UC4);
-  glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
-  cv::Mat flipped, bgr;
-  cv::flip(rgba, flipped, 0);
-  cv::cvtColor(flipped, bgr, cv::COLOR_RGBA2BGR);
+  cv::Mat bgr(int(h), int(w), CV_8UC3);
+  glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_BGR, GL_UNSIGNED_BYTE, bgr.data);
   if (depth) {
-    cv::Mat d(int(h), int(w), CV_32FC1);
-    glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_DEPTH_COMPONENT, GL_FLOAT, d.data);
-    cv::flip(d, *depth, 0);
+    depth->create(int(h), int(w), CV_32FC1);
+    glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_DEPTH_COMPONENT, GL_FLOAT, depth->data);
     for (int y = 0; y < depth->rows; ++y) {
       auto* row = depth->ptr<float>(y);
       for (int x = 0; x < depth->cols; ++x) {
@@ -641,14 +640,7 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
     }
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (r.config.noise_sigma > 0) {
-    cv::Mat noise(bgr.size(), CV_16SC3);
-    r.rng.fill(noise, cv::RNG::NORMAL, 0, r.config.noise_sigma);
-    cv::Mat out;
-    bgr.convertTo(out, CV_16SC3);
-    out += noise;
-    out.convertTo(bgr, CV_8UC3);
-  }
+  r.noise.add_to(bgr);
   return bgr;
 }
 
