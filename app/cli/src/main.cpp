@@ -9,9 +9,12 @@
 
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/logging.hpp"
+#include "vbc/common/math_threads.hpp"
 
 int main(int argc, char** argv) {
   using namespace vbc::app;
+  // Episodes run in parallel processes, not in the small matrix operations of one episode.
+  vbc::common::use_one_math_thread();
   CLI::App root{"vbc: teaches a robot arm pick-and-place by visual behaviour cloning"};
   root.footer(
       "Exit codes: 0 success, 1 bad input or failed run, 2 bad command line, "
