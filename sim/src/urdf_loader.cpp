@@ -45,22 +45,15 @@ class Builder {
     if (!root) fail("the robot has no root link");
     // The root is welded to Ground: its inertia does not matter, its frame is G_X_root.
     add_link(*root, MobilizedBodyIndex(0), G_X_root, out);
-    // Mimic couplers once every joint exists.
-    for (const JointInfo& j : out.joints) {
-      if (j.mimic_of.empty()) continue;
+    // Followers find their driver once every joint exists.
+    for (MimicFollower& f : out.followers) {
+      const std::string& driver = mimic_driver_.at(f.joint);
       const auto it = std::find_if(out.joints.begin(), out.joints.end(),
-                                   [&](const JointInfo& d) { return d.name == j.mimic_of; });
+                                   [&](const JointInfo& d) { return d.name == driver; });
       if (it == out.joints.end()) {
-        fail("joint '" + j.name + "' mimics '" + j.mimic_of + "', which is not a movable joint");
+        fail("joint '" + f.joint + "' mimics '" + driver + "', which is not a movable joint");
       }
-      // f(q_driver, q_mimic) = m q_driver - q_mimic + offset = 0
-      Vector coeff(3);
-      coeff[0] = j.mimic_multiplier;
-      coeff[1] = -1;
-      coeff[2] = j.mimic_offset;
-      std::vector<MobilizedBodyIndex> bodies = {it->body, j.body};
-      std::vector<MobilizerQIndex> coords = {MobilizerQIndex(0), MobilizerQIndex(0)};
-      Constraint::CoordinateCoupler(matter_, new Function::Linear(coeff), bodies, coords);
+      f.driver = it->body;
     }
     out.total_mass = total_mass_;
     return out;
@@ -220,11 +213,6 @@ class Builder {
       fail("joint '" + j.name + "' limit lower = " + fmt(info.lower) +
            ". Violated constraint: lower <= upper = " + fmt(info.upper));
     }
-    if (j.mimic) {
-      info.mimic_of = j.mimic->joint_name;
-      info.mimic_multiplier = j.mimic->multiplier;
-      info.mimic_offset = j.mimic->offset;
-    }
     // Pin rotates about z of F and M, Slider translates along x: align that axis with the
     // URDF axis on both sides, so P_X_B(q) = P_X_J * motion(axis, q) (notes/simbody.md §2).
     const Rotation J_R_M(UnitVec3(axis),
@@ -245,6 +233,20 @@ class Builder {
     if (lump.mass < 1e-6) mp = MassProperties(1e-3, Vec3(0), Inertia(1e-6));
     const Body::Rigid body(mp);
     MobilizedBodyIndex ix;
+    if (j.mimic) {
+      ix = MobilizedBody::Weld(matter_.updMobilizedBody(parent), P_X_F, body, B_X_M).getMobilizedBodyIndex();
+      MimicFollower f;
+      f.joint = j.name;
+      f.body = ix;
+      f.prismatic = info.prismatic;
+      f.axis = UnitVec3(axis);
+      f.multiplier = j.mimic->multiplier;
+      f.offset = j.mimic->offset;
+      mimic_driver_[j.name] = j.mimic->joint_name;
+      out.followers.push_back(f);
+      add_link(*child, ix, Transform(), out);
+      return;
+    }
     if (info.prismatic) {
       ix = MobilizedBody::Slider(matter_.updMobilizedBody(parent), P_X_F, body, B_X_M)
                .getMobilizedBodyIndex();
@@ -275,12 +277,18 @@ class Builder {
   const urdf::ModelInterface& model_;
   SimbodyMatterSubsystem& matter_;
   double total_mass_ = 0;
+  std::map<std::string, std::string> mimic_driver_;  // mimic joint -> the joint it mimics
 };
 
 }  // namespace
 
 Transform to_transform(double x, double y, double z, double qx, double qy, double qz, double qw) {
   return Transform(Rotation(Quaternion(qw, qx, qy, qz)), Vec3(x, y, z));
+}
+
+Transform MimicFollower::motion(double q_driver) const {
+  const double q = multiplier * q_driver + offset;
+  return prismatic ? Transform(Vec3(axis) * q) : Transform(Rotation(q, axis));
 }
 
 const LinkFrame& UrdfModel::link(const std::string& name) const {

@@ -391,7 +391,7 @@ World::Impl::Impl(SimConfig cfg)
   tcp = link("tcp_link", config.arm.tcp_link);
   camera = link("camera_link", config.arm.camera_link);
 
-  // Arm joints: the movable, non-mimic joints on the path from the root to the flange.
+  // Arm joints: the movable joints on the path from the root to the flange.
   std::vector<MobilizedBodyIndex> chain;
   for (MobilizedBodyIndex b = flange.body; b != GroundIndex;
        b = matter.getMobilizedBody(b).getParentMobilizedBody().getMobilizedBodyIndex()) {
@@ -400,7 +400,6 @@ World::Impl::Impl(SimConfig cfg)
   const internal::JointInfo* finger = nullptr;
   for (const internal::JointInfo& j : model.joints) {
     if (j.name == config.arm.gripper_joint) finger = &j;
-    if (!j.mimic_of.empty()) continue;
     if (std::find(chain.begin(), chain.end(), j.body) == chain.end()) continue;
     ctrl->arm.push_back(j.body);
     ctrl->lower.push_back(j.lower);
@@ -452,12 +451,8 @@ World::Impl::Impl(SimConfig cfg)
   ctrl->finger_kd = config.arm.gripper_kd;
   ctrl->carrier = tcp.body;
   max_opening = 2 * finger->upper;
-  for (const internal::JointInfo& j : model.joints) {
-    if (j.body == finger->body || j.mimic_of == finger->name) {
-      Force::MobilityLinearStop(forces, matter.updMobilizedBody(j.body), MobilizerQIndex(0), 1e4,
-                                1.0, j.lower, j.upper);
-    }
-  }
+  Force::MobilityLinearStop(forces, matter.updMobilizedBody(finger->body), MobilizerQIndex(0), 1e4, 1.0,
+                            finger->lower, finger->upper);
   Force::Custom(forces, new JointController(matter, gravity, ctrl));
 
   build_scene();
@@ -469,12 +464,7 @@ World::Impl::Impl(SimConfig cfg)
     matter.getMobilizedBody(ctrl->arm[i]).setOneQ(s, 0, q0);
   }
   const double f0 = std::clamp(config.arm.initial_gripper_opening / 2, finger->lower, finger->upper);
-  for (const internal::JointInfo& j : model.joints) {
-    if (j.body == finger->body) matter.getMobilizedBody(j.body).setOneQ(s, 0, f0);
-    if (j.mimic_of == finger->name) {
-      matter.getMobilizedBody(j.body).setOneQ(s, 0, j.mimic_multiplier * f0 + j.mimic_offset);
-    }
-  }
+  matter.getMobilizedBody(finger->body).setOneQ(s, 0, f0);
   for (std::size_t i = 0; i < objects.size(); ++i) {
     matter.getMobilizedBody(objects[i].body).setQToFitTransform(s, to_simtk(config.objects[i].w_M_o));
   }
@@ -902,7 +892,11 @@ std::vector<Visual> World::visuals() const {
   std::vector<Visual> out;
   out.reserve(w.decorations.size() + w.tags.size() + w.static_extras.size());
   for (const BodyDecoration& d : w.decorations) {
-    VisualCollector collector(w.matter.getMobilizedBody(d.body).getBodyTransform(s), out);
+    Transform G_X_B = w.matter.getMobilizedBody(d.body).getBodyTransform(s);
+    for (const internal::MimicFollower& f : w.model.followers) {  // drawn where its driver puts it
+      if (f.body == d.body) G_X_B = G_X_B * f.motion(w.matter.getMobilizedBody(f.driver).getOneQ(s, 0));
+    }
+    VisualCollector collector(G_X_B, out);
     d.geometry.implementGeometry(collector);
   }
   out.insert(out.end(), w.static_extras.begin(), w.static_extras.end());

@@ -179,6 +179,40 @@ TEST_F(ArmTest, GripperFollowsItsOpeningCommand) {
   EXPECT_NEAR(world.arm().gripper_opening(), 0.03, 1e-3);
 }
 
+// The right finger mimics the left (multiplier 1, opposite axes): it is drawn mirrored,
+// each finger moving half the opening change along the pads' axis, in opposite directions.
+TEST_F(ArmTest, TheMimicFingerIsDrawnMirroringTheDrivenOne) {
+  World world(arm_only());
+  world.arm().command(vpColVector(6, 0.0), 0.02);
+  world.step(1.0);
+  const double open0 = world.arm().gripper_opening();
+  const std::vector<Visual> before = world.visuals();
+  world.arm().command(vpColVector(6, 0.0), 0.06);
+  world.step(1.0);
+  const double open1 = world.arm().gripper_opening();
+  const std::vector<Visual> after = world.visuals();
+  ASSERT_EQ(before.size(), after.size());
+  ASSERT_GT(open1 - open0, 0.03);
+  // The pads' axis: the TCP frame's x (the URDF's finger axis, in the hand).
+  const vpHomogeneousMatrix w_M_tcp = world.w_M_tcp();
+  const vpColVector x_w = w_M_tcp.getRotationMatrix().getCol(0);
+  std::vector<double> moved;
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    const vpColVector d = after[k].w_M_v.getTranslationVector() - before[k].w_M_v.getTranslationVector();
+    if (d.frobeniusNorm() < 1e-6) continue;
+    const double along = vpColVector::dotProd(d, x_w);
+    EXPECT_NEAR(d.frobeniusNorm(), std::abs(along), 1e-4) << "visual " << k << " moved off the pads' axis";
+    moved.push_back(along);
+  }
+  int left = 0, right = 0;  // the arm holds still: only finger visuals move
+  for (const double a : moved) {
+    EXPECT_NEAR(std::abs(a), 0.5 * (open1 - open0), 1e-4);
+    (a > 0 ? left : right) += 1;
+  }
+  EXPECT_GE(left, 1);
+  EXPECT_EQ(left, right);
+}
+
 TEST(UrdfLoader, HandlesContinuousPrismaticFixedAndMeshVisuals) {
   const std::string urdf = std::string(VBC_TESTDATA_DIR) + "/sim/mesh_arm.urdf";
   SimConfig c;
