@@ -3,8 +3,12 @@
 
 #include "vbc/app/loop/evaluation_report.hpp"
 
+#include <cstdio>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "vbc/app/loop/stage_profile.hpp"
 
 namespace vbc::app {
 namespace {
@@ -49,6 +53,29 @@ TEST(EvaluationReport, CountsAndSumsFromTheRecords) {
   EXPECT_EQ(r["episodes_detail"][0]["seed"], 1);  // sorted by seed
   EXPECT_EQ(r["episodes_detail"][2]["seed"], 3);
   EXPECT_FALSE(r["episodes_detail"][0].contains("wall_time_s"));
+}
+
+TEST(EvaluationReport, MemoryAndOpenFilesGoToTheTimingNotTheRecord) {
+  EpisodeResult r = episode(4, true, 40.0, 1);
+  r.resident_mib = 175.5;
+  r.open_files = 9;
+  EXPECT_FALSE(episode_record(r).contains("resident_mib"));
+  EXPECT_FALSE(episode_record(r).contains("open_files"));
+  const json t = episode_timing(r);
+  EXPECT_DOUBLE_EQ(t["resident_mib"].get<double>(), 175.5);
+  EXPECT_EQ(t["open_files"], 9);
+}
+
+TEST(ProcessUsage, ReadsThisProcess) {
+  // A test binary holds a few MiB; the standard streams are open, and a new file adds one.
+  EXPECT_GT(process_resident_mib(), 1.0);
+  const int before = process_open_files();
+  EXPECT_GE(before, 3);
+  FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(process_open_files(), before + 1);
+  std::fclose(f);
+  EXPECT_EQ(process_open_files(), before);
 }
 
 TEST(EvaluationReport, PartsMergeToTheWholeInAnyOrder) {

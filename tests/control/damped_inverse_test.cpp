@@ -50,7 +50,9 @@ TEST(DampedInverse, BoundedAndContinuousThroughASingularity) {
     for (int i = 0; i < 6; ++i) S[i][i] = sv[i];
     const vpMatrix J = U * S * V.t();
     const DampedInverse d = damped_pseudo_inverse(J, threshold, max_damping);
-    EXPECT_EQ(d.damping > 0, s < threshold) << s;
+    // At the threshold itself (k = +-50) the rounding of J's SVD decides, and it differs
+    // between BLAS implementations (OpenBLAS gives 0.05 - 1e-17).
+    if (std::fabs(s - threshold) > 1e-9) EXPECT_EQ(d.damping > 0, s < threshold) << s;
     // Spectral norm bounded by max(1 / threshold, 1 / (2 max_damping)).
     vpMatrix inv = d.inverse;
     vpColVector g;

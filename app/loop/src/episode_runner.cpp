@@ -366,6 +366,8 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   if (writer) writer->finish(result.success);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  result.resident_mib = process_resident_mib();
+  result.open_files = process_open_files();
   if (profile != nullptr) profile->add("episode", process_cpu_seconds() - cpu0, result.wall_time_s);
   return result;
 }

@@ -52,7 +52,10 @@ json episode_record(const EpisodeResult& r) {
 }
 
 json episode_timing(const EpisodeResult& r) {
-  json j = {{"seed", r.seed}, {"wall_time_s", r.wall_time_s}};
+  json j = {{"seed", r.seed},
+            {"wall_time_s", r.wall_time_s},
+            {"resident_mib", r.resident_mib},
+            {"open_files", r.open_files}};
   if (!r.profile.stages().empty()) j["profile"] = r.profile.to_json();
   return j;
 }

@@ -1,6 +1,10 @@
 #include "vbc/app/loop/stage_profile.hpp"
 
 #include <ctime>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
 
 namespace vbc::app {
 
@@ -39,6 +43,20 @@ double process_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+double process_resident_mib() {
+  std::ifstream statm("/proc/self/statm");
+  long pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return double(pages_resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+int process_open_files() {
+  std::error_code ec;
+  int n = 0;
+  for (std::filesystem::directory_iterator it("/proc/self/fd", ec), end; !ec && it != end; it.increment(ec)) ++n;
+  return ec ? -1 : n - 1;  // less the iterator's own descriptor
 }
 
 ScopedStage::ScopedStage(StageProfile* profile, std::string_view stage) : profile_(profile) {

@@ -121,6 +121,10 @@ struct EpisodeResult {
   double duration_s = 0;   ///< simulated time until the policy finished (or the time limit)
   double sim_time_s = 0;   ///< simulated time including settling
   double wall_time_s = 0;
+  /// The process when the episode ended: resident memory [MiB] and open file descriptors
+  /// (a long evaluation must keep both flat). Like the wall time, not part of the record.
+  double resident_mib = 0;
+  int open_files = 0;
   bool timed_out = false;
   bool arm_clear = false;
   long long integrator_steps = 0;  ///< steps the physics integrator took

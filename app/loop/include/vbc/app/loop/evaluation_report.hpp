@@ -33,7 +33,8 @@ ReportMeta meta_from_json(const nlohmann::json& j);
 
 /// One episode's record (no wall time: see episode_timing).
 nlohmann::json episode_record(const EpisodeResult& r);
-/// One episode's wall time, {"seed", "wall_time_s"} (and its "profile" when profiled), for the
+/// One episode's wall time and the process's memory and files at its end, {"seed",
+/// "wall_time_s", "resident_mib", "open_files"} (and its "profile" when profiled), for the
 /// report's timing.
 nlohmann::json episode_timing(const EpisodeResult& r);
 

@@ -37,6 +37,10 @@ class StageProfile {
 
 /// This process's CPU time so far [s] (all threads).
 double process_cpu_seconds();
+/// This process's resident memory [MiB] (/proc/self/statm; 0 where unreadable).
+double process_resident_mib();
+/// This process's open file descriptors (/proc/self/fd; -1 where unreadable).
+int process_open_files();
 
 /// Times its scope into `profile` under `stage`; does nothing, and copies nothing, when
 /// `profile` is null (it sits on the loop's every tick).
