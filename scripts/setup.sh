@@ -11,6 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libopenmpi-dev openmpi-bin
+  libgloo-dev libopenblas0-openmp
   ffmpeg time
 )
 
@@ -28,6 +29,18 @@ if (( ${#missing[@]} )); then
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
+# LibTorch links libblas.so.3, which is Debian's reference BLAS unless an alternative is chosen.
+# OpenBLAS's OpenMP build shares LibTorch's libgomp and its thread count (the pthread build,
+# which outranks it in auto mode, runs a thread pool of its own): select it explicitly.
+openblas=/usr/lib/x86_64-linux-gnu/openblas-openmp
+for lib in libblas.so.3 liblapack.so.3; do
+  name="$lib-x86_64-linux-gnu"
+  if [[ "$(readlink -f "/etc/alternatives/$name")" != "$openblas/$lib" ]]; then
+    SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+    echo "[setup] selecting $openblas/$lib for $name"
+    $SUDO update-alternatives --set "$name" "$openblas/$lib"
+  fi
+done
 (( deps_only )) && exit 0
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
