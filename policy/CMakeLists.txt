@@ -33,7 +33,7 @@ vbc_add_component(policy
 # The training module. Built where the install puts it relative to bin/ (lib/vbc/), so that the
 # build tree's bin/vbc finds it as the installed one does.
 set(VBC_TORCH_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/vbc)
-add_library(vbc_policy_torch SHARED src/onnx_export.cpp src/torch_module.cpp src/torch_net.cpp src/trainer.cpp)
+add_library(vbc_policy_torch SHARED src/data_parallel.cpp src/onnx_export.cpp src/torch_module.cpp src/torch_net.cpp src/trainer.cpp)
 add_library(vbc::policy_torch ALIAS vbc_policy_torch)
 target_include_directories(vbc_policy_torch PRIVATE src)
 target_link_libraries(vbc_policy_torch

@@ -8,7 +8,7 @@
 namespace vbc::policy::torch_backend {
 
 TrainResult train(const Dataset& data, const PolicyConfig& cfg, const std::filesystem::path& out_dir,
-                  bool resume, const TrainCallback& progress);
+                  bool resume, const TrainCallback& progress, const DataParallelConfig& parallel);
 void export_checkpoint(const std::filesystem::path& checkpoint, const std::filesystem::path& out_dir);
 
 }  // namespace vbc::policy::torch_backend

@@ -48,7 +48,8 @@ std::vector<torch::Tensor> PolicyNetImpl::forward(torch::Tensor x) {
     x = torch::relu(fc->forward(x.flatten(1)));
   } else {
     for (std::size_t i = 0; i < 4; ++i) {
-      x = torch::relu(bns[i]->forward(convs[i]->forward(x)));
+      x = convs[i]->forward(x);
+      x = torch::relu(is_training() && train_batch_norm ? train_batch_norm(x, *bns[i]) : bns[i]->forward(x));
       if (i < 3) x = torch::max_pool2d(x, 2);
     }
     x = x.mean({2, 3});

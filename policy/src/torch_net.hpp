@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,8 @@ struct PolicyNetImpl : torch::nn::Module {
   std::vector<torch::nn::BatchNorm2d> bns;
   torch::nn::Linear fc{nullptr};
   std::vector<torch::nn::Linear> heads;
+  /// When set, batch norm in training mode (data-parallel training: over every rank's batch).
+  std::function<torch::Tensor(const torch::Tensor&, torch::nn::BatchNorm2dImpl&)> train_batch_norm;
 };
 TORCH_MODULE(PolicyNet);
 

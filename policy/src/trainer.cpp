@@ -5,6 +5,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -16,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/common/atomic_file.hpp"
+#include "data_parallel.hpp"
 #include "plots.hpp"
 #include "shuffle.hpp"
 #include "torch_net.hpp"
@@ -26,6 +28,7 @@ namespace vbc::policy {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using detail::DataParallel;
 using detail::PolicyNet;
 
 namespace {
@@ -126,12 +129,16 @@ std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoc
   return order;
 }
 
-// Loss of one head over a batch; unlabelled samples (-1) do not count. `weights` per class;
-// `smoothing` mixes the one-hot target with the uniform one (cross-entropy only).
-torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Tensor& target,
-                        const torch::Tensor& weights, double smoothing = 0.0) {
+// A head's loss over a batch is sum / weight: the class-weighted sum of per-sample losses and
+// the sum of the weights. Unlabelled samples (-1) weigh 0. `weights` per class; `smoothing`
+// mixes the one-hot target with the uniform one (cross-entropy only).
+struct LossParts {
+  torch::Tensor sum, weight;
+};
+
+LossParts head_loss_parts(Arch arch, const torch::Tensor& logits, const torch::Tensor& target,
+                          const torch::Tensor& weights, double smoothing) {
   const torch::Tensor mask = target.ge(0);
-  if (mask.sum().item<std::int64_t>() == 0) return torch::zeros({});
   const torch::Tensor safe = target.clamp_min(0);
   const torch::Tensor w = weights.index_select(0, safe) * mask.to(torch::kFloat32);
   torch::Tensor per_sample;
@@ -144,10 +151,31 @@ torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Ten
     per_sample = -log_p.gather(1, safe.unsqueeze(1)).squeeze(1);
     if (smoothing > 0.0) per_sample = (1.0 - smoothing) * per_sample - smoothing * log_p.mean(1);
   }
-  const torch::Tensor total = w.sum();
+  return {(per_sample * w).sum(), w.sum()};
+}
+
+// The loss of one head over a batch: the weighted mean.
+torch::Tensor head_loss(Arch arch, const torch::Tensor& logits, const torch::Tensor& target,
+                        const torch::Tensor& weights, double smoothing = 0.0) {
+  if (target.ge(0).sum().item<std::int64_t>() == 0) return torch::zeros({});
+  const LossParts parts = head_loss_parts(arch, logits, target, weights, smoothing);
   // Every labelled sample of the batch is of a class absent from training (weight 0).
-  if (total.item<float>() <= 0.0F) return torch::zeros({});
-  return (per_sample * w).sum() / total;
+  if (parts.weight.item<float>() <= 0.0F) return torch::zeros({});
+  return parts.sum / parts.weight;
+}
+
+// Rank `rank`'s rows of each global batch of `batch` rows of `order`: batch / world
+// consecutive rows from rank * batch / world on (fewer, or none, in a short last batch). The
+// ranks' shares together are `order`, batch for batch.
+std::vector<std::size_t> rank_share(const std::vector<std::size_t>& order, std::size_t batch, int rank, int world) {
+  const std::size_t local = batch / static_cast<std::size_t>(world);
+  std::vector<std::size_t> share;
+  for (std::size_t at = 0; at < order.size(); at += batch) {
+    const std::size_t from = std::min(order.size(), at + static_cast<std::size_t>(rank) * local);
+    const std::size_t to = std::min(order.size(), from + local);
+    share.insert(share.end(), order.begin() + static_cast<long>(from), order.begin() + static_cast<long>(to));
+  }
+  return share;
 }
 
 struct Labels {
@@ -176,16 +204,19 @@ struct PassResult {
   std::vector<std::vector<int>> predicted;  // [head][row], evaluation passes only
 };
 
-// Validation: no augmentation, no gradient, batch-norm statistics frozen.
+// Validation: no augmentation, no gradient, batch-norm statistics frozen. Data-parallel, each
+// rank takes a consecutive part of the rows, and the figures and predictions are summed.
 PassResult evaluate_pass(PolicyNet& net, Arch arch, const std::vector<cv::Mat>& inputs, const Labels& labels,
-                         const std::vector<torch::Tensor>& weights, const Normalisation& norm, int batch) {
+                         const std::vector<torch::Tensor>& weights, const Normalisation& norm, int batch,
+                         DataParallel& dp) {
   torch::NoGradGuard no_grad;
   net->eval();
   const std::size_t heads = labels.per_head.size();
   PassResult r;
   r.predicted.assign(heads, std::vector<int>(inputs.size(), -1));
-  std::vector<std::size_t> order(inputs.size());
-  std::iota(order.begin(), order.end(), 0);
+  const auto part = [&](int rank) { return inputs.size() * static_cast<std::size_t>(rank) / static_cast<std::size_t>(dp.world_size()); };
+  std::vector<std::size_t> order(part(dp.rank() + 1) - part(dp.rank()));
+  std::iota(order.begin(), order.end(), part(dp.rank()));
   AugmentConfig none;
   none.enabled = false;
   BatchPrefetcher pf(inputs, order, batch, norm, none, 0, 0);
@@ -215,6 +246,29 @@ PassResult evaluate_pass(PolicyNet& net, Arch arch, const std::vector<cv::Mat>& 
     }
     loss_sum += loss.item<double>() * static_cast<double>(count);
     n += static_cast<std::size_t>(count);
+  }
+  if (dp.distributed()) {
+    // Predictions travel as p + 1 (0 where another rank predicts), figures as doubles.
+    torch::Tensor pred = torch::zeros({static_cast<std::int64_t>(heads), static_cast<std::int64_t>(inputs.size())}, torch::kLong);
+    torch::Tensor figures = torch::zeros({static_cast<std::int64_t>(2 + 2 * heads)}, torch::kFloat64);
+    auto* pp = pred.data_ptr<std::int64_t>();
+    auto* f = figures.data_ptr<double>();
+    for (std::size_t h = 0; h < heads; ++h) {
+      for (std::size_t i : order) pp[h * inputs.size() + i] = r.predicted[h][i] + 1;
+      f[2 + 2 * h] = static_cast<double>(correct[h]);
+      f[3 + 2 * h] = static_cast<double>(labelled[h]);
+    }
+    f[0] = loss_sum;
+    f[1] = static_cast<double>(n);
+    dp.sum(pred);
+    dp.sum(figures);
+    for (std::size_t h = 0; h < heads; ++h) {
+      for (std::size_t i = 0; i < inputs.size(); ++i) r.predicted[h][i] = static_cast<int>(pp[h * inputs.size() + i] - 1);
+      correct[h] = static_cast<std::size_t>(f[2 + 2 * h]);
+      labelled[h] = static_cast<std::size_t>(f[3 + 2 * h]);
+    }
+    loss_sum = f[0];
+    n = static_cast<std::size_t>(f[1]);
   }
   r.loss = n ? loss_sum / static_cast<double>(n) : 0.0;
   for (std::size_t h = 0; h < heads; ++h) r.accuracy.push_back(labelled[h] ? static_cast<double>(correct[h]) / labelled[h] : 0.0);
@@ -257,7 +311,7 @@ void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& inf
 namespace torch_backend {
 
 TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs::path& out_dir, bool resume,
-                  const TrainCallback& progress) {
+                  const TrainCallback& progress, const DataParallelConfig& parallel) {
   PolicyConfig cfg = cfg_in;
   fs::path out = out_dir;
   if (!out.has_filename()) out = out.parent_path();  // "models/x/" -> "models/x"
@@ -285,6 +339,11 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
   cfg.augment.shift_px = cfg.augment.effective_shift(cfg.input_size);
   cfg.validate();
+  if (cfg.batch % parallel.world_size != 0) {
+    throw std::invalid_argument("PolicyConfig::batch = " + std::to_string(cfg.batch) + " over " +
+                                std::to_string(parallel.world_size) +
+                                " processes. Violated constraint: the global batch is a multiple of the world size");
+  }
   // The samples change only for anticipated labels or a per-class limit: a copy only then.
   const bool anticipate = cfg.action_lookahead_s > 0;
   Dataset prepared;
@@ -305,7 +364,9 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   const int size = cfg.effective_input_size();
   // The paper's reference design takes RGB; fast takes what the data has (grey stays grey).
   const int channels = cfg.arch == Arch::kPaper ? 3 : data.channels;
-  const int threads = cfg.effective_threads();
+  // Ranks that share a machine share its cores.
+  const int threads = cfg.threads == 0 ? std::max(1, cfg.effective_threads() / std::max(1, parallel.local_world_size))
+                                       : cfg.effective_threads();
   // Debian's LibTorch starts with one thread unless told otherwise.
   at::set_num_threads(threads);
   keep_freed_memory();
@@ -331,6 +392,9 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
     }
     info.norm = stored.norm;
   }
+
+  // Before decoding: a rendezvous that fails, fails at once.
+  DataParallel dp(parallel);
 
   // ---- data ----
   const Split split = split_by_group(data, cfg.val_fraction, cfg.seed);
@@ -396,10 +460,18 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
                                " epochs already; ask for more with --epochs");
     }
   }
+  // The same start on every rank, whatever their seeds or checkpoints.
+  dp.broadcast(*net);
+  if (dp.distributed()) {
+    net->train_batch_norm = [&dp](const torch::Tensor& x, torch::nn::BatchNorm2dImpl& bn) {
+      return dp.sync_batch_norm(x, bn);
+    };
+  }
 
+  // Rank 0 alone writes files.
   std::error_code ec;
-  if (!(resume && checkpoint.parent_path() == work)) fs::remove_all(work, ec);
-  fs::create_directories(work);
+  if (dp.leader() && !(resume && checkpoint.parent_path() == work)) fs::remove_all(work, ec);
+  if (dp.leader()) fs::create_directories(work);
   bool checkpoint_written = resume && checkpoint.parent_path() == work;
 
   try {
@@ -409,34 +481,75 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
       const double lr = learning_rate(cfg, epoch - 1);
       for (auto& g : optimizer->param_groups()) g.options().set_lr(lr);
       net->train();
-      BatchPrefetcher pf(train_inputs, epoch_order(train_inputs.size(), cfg.seed, epoch), cfg.batch, info.norm,
-                         cfg.augment, cfg.seed, epoch);
+      // Every rank draws the same order and takes its share of each global batch.
+      const std::vector<std::size_t> order = epoch_order(train_inputs.size(), cfg.seed, epoch);
+      const std::size_t global_batch = static_cast<std::size_t>(cfg.batch);
+      const std::size_t steps = (order.size() + global_batch - 1) / global_batch;
+      BatchPrefetcher pf(train_inputs,
+                         dp.distributed() ? rank_share(order, global_batch, dp.rank(), dp.world_size()) : order,
+                         cfg.batch / dp.world_size(), info.norm, cfg.augment, cfg.seed, epoch);
       Batch b;
       double loss_sum = 0.0;
       std::size_t seen = 0;
       std::vector<std::size_t> correct(data.heads.size(), 0), labelled(data.heads.size(), 0);
-      while (pf.next(b)) {
+      for (std::size_t step = 0; step < steps; ++step) {
+        // Only a rank's share of a short last batch can be empty; it still joins the collectives.
+        if (!pf.next(b)) b.rows.clear();
         const auto count = static_cast<std::int64_t>(b.rows.size());
-        const auto x = torch::from_blob(b.inputs.data(), {count, channels, size, size}, torch::kFloat32);
+        const auto x = count ? torch::from_blob(b.inputs.data(), {count, channels, size, size}, torch::kFloat32)
+                             : torch::empty({0, channels, size, size});
         optimizer->zero_grad();
         const auto logits = net->forward(x);
         torch::Tensor loss = torch::zeros({});
-        for (std::size_t h = 0; h < data.heads.size(); ++h) {
-          const auto target = batch_targets(train_labels, h, b.rows);
-          loss = loss + head_loss(cfg.arch, logits[h], target, weights[h], cfg.label_smoothing);
-          const auto pred = logits[h].argmax(1);
-          labelled[h] += static_cast<std::size_t>(target.ge(0).sum().item<std::int64_t>());
-          correct[h] += static_cast<std::size_t>(pred.eq(target).sum().item<std::int64_t>());
+        double l = 0.0;
+        std::int64_t batch_count = count;
+        if (!dp.distributed()) {
+          for (std::size_t h = 0; h < data.heads.size(); ++h) {
+            const auto target = batch_targets(train_labels, h, b.rows);
+            loss = loss + head_loss(cfg.arch, logits[h], target, weights[h], cfg.label_smoothing);
+            const auto pred = logits[h].argmax(1);
+            labelled[h] += static_cast<std::size_t>(target.ge(0).sum().item<std::int64_t>());
+            correct[h] += static_cast<std::size_t>(pred.eq(target).sum().item<std::int64_t>());
+          }
+          loss.backward();
+          l = loss.item<double>();
+        } else {
+          // The global batch's loss is sum_h (sum over ranks of S_h) / (sum over ranks of W_h):
+          // each rank back-propagates its S_h over the global W_h, and the summed gradients are
+          // those of one process. The figures of the step travel in one collective.
+          const std::size_t heads = data.heads.size();
+          std::vector<LossParts> parts;
+          torch::Tensor figures = torch::zeros({static_cast<std::int64_t>(4 * heads + 1)}, torch::kFloat64);
+          auto* f = figures.data_ptr<double>();
+          for (std::size_t h = 0; h < heads; ++h) {
+            const auto target = batch_targets(train_labels, h, b.rows);
+            parts.push_back(head_loss_parts(cfg.arch, logits[h], target, weights[h], cfg.label_smoothing));
+            f[4 * h] = parts.back().sum.item<double>();
+            f[4 * h + 1] = parts.back().weight.item<double>();
+            f[4 * h + 2] = static_cast<double>(target.ge(0).sum().item<std::int64_t>());
+            f[4 * h + 3] = static_cast<double>(logits[h].argmax(1).eq(target).sum().item<std::int64_t>());
+          }
+          f[4 * heads] = static_cast<double>(count);
+          dp.sum(figures);
+          for (std::size_t h = 0; h < heads; ++h) {
+            const double weight = f[4 * h + 1];
+            // A head without a labelled sample of a trained class in the whole batch adds 0.
+            loss = loss + parts[h].sum * (weight > 0.0 ? 1.0 / weight : 0.0);
+            if (weight > 0.0) l += f[4 * h] / weight;
+            labelled[h] += static_cast<std::size_t>(f[4 * h + 2]);
+            correct[h] += static_cast<std::size_t>(f[4 * h + 3]);
+          }
+          batch_count = static_cast<std::int64_t>(f[4 * heads]);
+          loss.backward();
+          dp.sum_gradients(*net);
         }
-        loss.backward();
         optimizer->step();
-        const double l = loss.item<double>();
         if (!std::isfinite(l)) {
           throw std::runtime_error("training diverged at epoch " + std::to_string(epoch) +
                                    " (loss " + std::to_string(l) + "); lower --lr");
         }
-        loss_sum += l * static_cast<double>(count);
-        seen += static_cast<std::size_t>(count);
+        loss_sum += l * static_cast<double>(batch_count);
+        seen += static_cast<std::size_t>(batch_count);
         if (progress) {
           TrainProgress p;
           p.stage = TrainProgress::Stage::kTraining;
@@ -457,7 +570,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
         m.train_accuracy.push_back(labelled[h] ? static_cast<double>(correct[h]) / labelled[h] : 0.0);
       }
       if (!val_inputs.empty()) {
-        val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch);
+        val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch, dp);
         m.val_loss = val.loss;
         m.val_accuracy = val.accuracy;
         if (m.val_loss < best_val) {
@@ -482,8 +595,10 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
       s["best_val_loss"] = std::isfinite(best_val) ? json(best_val) : json(nullptr);
       s["bad_epochs"] = bad_epochs;
       s["early_stopped"] = result.early_stopped;
-      detail::save_checkpoint(work / "checkpoint.pt", net, optimizer.get(), s.dump());
-      checkpoint_written = true;
+      if (dp.leader()) {
+        detail::save_checkpoint(work / "checkpoint.pt", net, optimizer.get(), s.dump());
+        checkpoint_written = true;
+      }
       if (progress) {
         TrainProgress p;
         p.stage = TrainProgress::Stage::kEpochEnd;
@@ -501,7 +616,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
     // ---- the model directory ----
     if (!val_inputs.empty()) {
       // A resumed run that had nothing left to train has no fresh validation pass.
-      if (val.predicted.empty()) val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch);
+      if (val.predicted.empty()) val = evaluate_pass(net, cfg.arch, val_inputs, val_labels, val_weights, info.norm, cfg.batch, dp);
       for (std::size_t h = 0; h < data.heads.size(); ++h) {
         std::vector<int> truth(val_labels.per_head[h].begin(), val_labels.per_head[h].end());
         result.val_reports.push_back(make_head_report(data.heads[h].name, data.heads[h].classes, truth, val.predicted[h]));
@@ -509,42 +624,47 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
       info.val_accuracy = result.history.back().val_accuracy;
     }
     info.epochs_trained = result.history.back().epoch;
-    write_model_files(work, net, info);
+    if (dp.leader()) {
+      write_model_files(work, net, info);
 
-    json metrics;
-    metrics["arch"] = arch_name(cfg.arch);
-    metrics["parameters"] = result.parameters;
-    metrics["config"] = config_to_json(cfg);
-    metrics["samples"] = {{"train", split.train.size()}, {"val", split.val.size()}};
-    json cc = json::object();
-    const auto val_counts = class_counts(data, split.val);
-    for (std::size_t h = 0; h < data.heads.size(); ++h) {
-      cc[data.heads[h].name] = {{"classes", data.heads[h].classes}, {"train", counts[h]}, {"val", val_counts[h]}};
-    }
-    metrics["class_counts"] = cc;
-    metrics["heads"] = json::array();
-    for (const auto& h : data.heads) metrics["heads"].push_back(h.name);
-    metrics["epochs"] = json::array();
-    for (const auto& e : result.history) metrics["epochs"].push_back(epoch_to_json(e));
-    metrics["early_stopped"] = result.early_stopped;
-    metrics["validation"] = json::array();
-    for (const auto& r : result.val_reports) metrics["validation"].push_back(report_to_json(r));
-    common::write_text_atomically(work / "metrics.json", metrics.dump(2) + "\n");
-
-    std::vector<std::string> names;
-    for (const auto& h : data.heads) names.push_back(h.name);
-    if (!cv::imwrite((work / "learning_curves.png").string(), detail::plot_learning_curves(result.history, names))) {
-      throw std::runtime_error("cannot write learning_curves.png");
-    }
-    for (const auto& r : result.val_reports) {
-      if (!cv::imwrite((work / ("confusion_" + r.name + ".png")).string(), detail::plot_confusion(r))) {
-        throw std::runtime_error("cannot write confusion_" + r.name + ".png");
+      json metrics;
+      metrics["arch"] = arch_name(cfg.arch);
+      metrics["parameters"] = result.parameters;
+      metrics["config"] = config_to_json(cfg);
+      metrics["samples"] = {{"train", split.train.size()}, {"val", split.val.size()}};
+      json cc = json::object();
+      const auto val_counts = class_counts(data, split.val);
+      for (std::size_t h = 0; h < data.heads.size(); ++h) {
+        cc[data.heads[h].name] = {{"classes", data.heads[h].classes}, {"train", counts[h]}, {"val", val_counts[h]}};
       }
+      metrics["class_counts"] = cc;
+      metrics["heads"] = json::array();
+      for (const auto& h : data.heads) metrics["heads"].push_back(h.name);
+      metrics["epochs"] = json::array();
+      for (const auto& e : result.history) metrics["epochs"].push_back(epoch_to_json(e));
+      metrics["early_stopped"] = result.early_stopped;
+      metrics["validation"] = json::array();
+      for (const auto& r : result.val_reports) metrics["validation"].push_back(report_to_json(r));
+      common::write_text_atomically(work / "metrics.json", metrics.dump(2) + "\n");
+
+      std::vector<std::string> names;
+      for (const auto& h : data.heads) names.push_back(h.name);
+      if (!cv::imwrite((work / "learning_curves.png").string(), detail::plot_learning_curves(result.history, names))) {
+        throw std::runtime_error("cannot write learning_curves.png");
+      }
+      for (const auto& r : result.val_reports) {
+        if (!cv::imwrite((work / ("confusion_" + r.name + ".png")).string(), detail::plot_confusion(r))) {
+          throw std::runtime_error("cannot write confusion_" + r.name + ".png");
+        }
+      }
+      replace_directory(work, out);
     }
-    replace_directory(work, out);
+    // The others return once the model directory is there.
+    dp.barrier();
   } catch (...) {
     // Keep a written checkpoint (the run can be resumed), never a model: model.onnx and
     // model.json only ever appear in `out` by the final rename.
+    if (!dp.leader()) throw;
     if (checkpoint_written) {
       fs::remove(work / "model.onnx", ec);
       fs::remove(work / "model.json", ec);

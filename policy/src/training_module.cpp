@@ -83,8 +83,8 @@ const TrainingEntryPoints& training_module() {
 }  // namespace detail
 
 TrainResult train(const Dataset& data, const PolicyConfig& cfg, const fs::path& out_dir, bool resume,
-                  const TrainCallback& progress) {
-  return detail::training_module().train(data, cfg, out_dir, resume, progress);
+                  const TrainCallback& progress, const DataParallelConfig& parallel) {
+  return detail::training_module().train(data, cfg, out_dir, resume, progress, parallel);
 }
 
 void export_checkpoint(const fs::path& checkpoint, const fs::path& out_dir) {

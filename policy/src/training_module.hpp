@@ -13,10 +13,10 @@ struct TrainingEntryPoints {
   /// Bumped whenever a signature below changes: a module of another version is refused.
   int abi_version;
   TrainResult (*train)(const Dataset&, const PolicyConfig&, const std::filesystem::path&, bool,
-                       const TrainCallback&);
+                       const TrainCallback&, const DataParallelConfig&);
   void (*export_checkpoint)(const std::filesystem::path&, const std::filesystem::path&);
 };
-inline constexpr int kTrainingAbiVersion = 1;
+inline constexpr int kTrainingAbiVersion = 2;
 
 /// The module's entry points: those of a module the process already links (tests, benchmarks,
 /// programs that link vbc::policy_torch), else the module loaded from, in order,

@@ -12,6 +12,7 @@ vbc_add_gtest(app expert_policy LIBS vbc::app_loop LABELS integration TIMEOUT 30
 vbc_add_gtest(app servo_plot LIBS vbc::app_io LABELS unit)
 vbc_add_gtest(app frame_source LIBS vbc::app_io LABELS unit)
 vbc_add_gtest(app shard LIBS vbc::app_loop LABELS unit)
+vbc_add_gtest(app train_ranks LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app evaluation_report LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app scene_sampling LIBS vbc::app_io LABELS unit)
 vbc_add_gtest(app object_roi LIBS vbc::app_loop LABELS unit)

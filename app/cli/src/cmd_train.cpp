@@ -8,6 +8,7 @@
 #include "policy_cli.hpp"
 #include "vbc/app/cli/commands.hpp"
 #include "vbc/app/cli/progress.hpp"
+#include "vbc/app/loop/train_ranks.hpp"
 #include "vbc/policy/trainer.hpp"
 
 namespace vbc::app {
@@ -19,6 +20,7 @@ struct TrainOptions {
   policy::PolicyConfig cfg;
   int epochs = 0;  // 0: the preset default (or, with --resume, the checkpoint's)
   bool resume = false, no_augment = false, no_balance = false;
+  double rendezvous_timeout_s = 300.0;
 };
 
 int run_train(const TrainOptions& o) {
@@ -35,6 +37,14 @@ int run_train(const TrainOptions& o) {
   if (o.resume) {
     spdlog::info("train --resume: the checkpoint's configuration holds; only --epochs and --threads apply");
   }
+  policy::DataParallelConfig parallel = train_ranks_from_environment();
+  parallel.timeout_s = o.rendezvous_timeout_s;
+  const bool leader = parallel.rank == 0;
+  if (parallel.world_size > 1) {
+    spdlog::info("train: data-parallel, rank {} of {} ({} on this machine), store {}:{}{}, global batch {}",
+                 parallel.rank, parallel.world_size, parallel.local_world_size, parallel.master_addr,
+                 parallel.master_port, parallel.agent_store ? " (torchrun's agent)" : "", cfg.batch);
+  }
   const auto format = resolve_data_format(o.data, o.format);
   const policy::Dataset data = policy::read_dataset(o.data, format);
   spdlog::info("train: {} samples, {} head(s), format {}", data.samples.size(), data.heads.size(), data.format);
@@ -43,6 +53,7 @@ int run_train(const TrainOptions& o) {
   int bar_epoch = -1;
   std::size_t shown = 0;  // steps the current bar has advanced
   auto progress = [&](const policy::TrainProgress& p) {
+    if (!leader) return;  // one progress display, rank 0's
     using Stage = policy::TrainProgress::Stage;
     if (p.stage == Stage::kDecoding) {
       if (p.done <= shown) return;
@@ -85,8 +96,13 @@ int run_train(const TrainOptions& o) {
     }
     std::fprintf(stderr, "%s\n", line.c_str());
   };
-  const policy::TrainResult r = policy::train(data, cfg, o.out, o.resume, progress);
+  const policy::TrainResult r = policy::train(data, cfg, o.out, o.resume, progress, parallel);
   bar.reset();
+  if (!leader) {
+    std::printf("rank %d of %d: trained %zu epoch(s); rank 0 wrote the model\n", parallel.rank, parallel.world_size,
+                r.history.size());
+    return kExitOk;
+  }
   std::printf("trained %zu epoch(s)%s on %zu samples (%zu held out), %zu parameters\n", r.history.size(),
               r.early_stopped ? " (stopped early)" : "", r.train_samples, r.val_samples, r.parameters);
   for (const auto& rep : r.val_reports) {
@@ -101,6 +117,12 @@ int run_train(const TrainOptions& o) {
 void add_train_command(CLI::App& root, CommandBody& body) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* cmd = root.add_subcommand("train", "Train the behaviour-cloning CNN and write a model directory");
+  cmd->footer(
+      "Data-parallel over several processes (docs/distributed-training.md): the ranks come from torchrun "
+      "(RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT), mpirun (OMPI_COMM_WORLD_RANK/_SIZE) or srun "
+      "(SLURM_PROCID, SLURM_NTASKS), with MASTER_ADDR/MASTER_PORT naming rank 0 (default 127.0.0.1:29500). "
+      "--batch is the global batch, split over the ranks; rank 0 writes the model. --threads 0 shares "
+      "the cores among the ranks of a machine.");
   cmd->add_option("--data", o->data, "data set folder")->required();
   add_format_option(*cmd, o->format);
   cmd->add_option("--arch", o->arch, "fast (default) or paper")->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
@@ -148,6 +170,9 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   cmd->add_flag("--no-balance", o->no_balance, "no class-balancing loss weights");
   cmd->add_option("--threads", o->cfg.threads, "CPU threads (0 = all)")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "continue from the checkpoint of --out (or of an interrupted run)");
+  cmd->add_option("--rendezvous-timeout", o->rendezvous_timeout_s,
+                  "data-parallel: seconds to wait for the other ranks, and for each collective")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--out", o->out, "model directory to write")->required();
   cmd->callback([o, &body] { body = [o] { return run_train(*o); }; });
 }

@@ -52,16 +52,38 @@ struct TrainResult {
   std::size_t train_samples = 0, val_samples = 0;
 };
 
+/// Data-parallel training over several processes (LibTorch's c10d: a TCPStore rendezvous and a
+/// Gloo process group). Every rank trains on its share of each global batch of cfg.batch
+/// samples, the gradients are summed over the ranks at each step, and the result equals one
+/// process with the same configuration (batch-norm statistics are those of the global batch).
+/// Rank 0 alone writes the model directory.
+struct DataParallelConfig {
+  int rank = 0;        ///< 0 .. world_size-1
+  int world_size = 1;  ///< 1: one process, no rendezvous
+  int local_world_size = 1;  ///< ranks on this machine: threads 0 means cores / this
+  std::string master_addr = "127.0.0.1";  ///< host of the store (rank 0, or torchrun's agent)
+  int master_port = 29500;
+  /// The store is torchrun's agent's (TORCHELASTIC_USE_AGENT_STORE=True): every rank joins as
+  /// a client, under `store_prefix`.
+  bool agent_store = false;
+  std::string store_prefix = "vbc";
+  double timeout_s = 300.0;  ///< rendezvous and each collective
+};
+
 /// Trains on `data` (split by group with cfg.val_fraction and cfg.seed) and writes the model
 /// directory `out_dir`. With `resume`, continues from the checkpoint in `<out>.partial/`
 /// (an interrupted run) or else `<out>/` up to cfg.epochs, with the checkpoint's own
 /// configuration (only epochs and threads are taken from cfg): the result equals an
 /// uninterrupted run bit for bit.
+/// With parallel.world_size > 1 every rank must call it with the same data, cfg and
+/// out_dir; cfg.batch is the global batch and a multiple of the world size; with `resume`,
+/// every rank must be able to read the checkpoint.
 /// @throws std::invalid_argument for a bad cfg; std::runtime_error for unusable data (no
-/// training samples, a head with one class), a missing or mismatched checkpoint.
+/// training samples, a head with one class), a missing or mismatched checkpoint, a failed
+/// rendezvous (timeout, port in use) or a lost peer.
 TrainResult train(const Dataset& data, const PolicyConfig& cfg,
                   const std::filesystem::path& out_dir, bool resume,
-                  const TrainCallback& progress = {});
+                  const TrainCallback& progress = {}, const DataParallelConfig& parallel = {});
 
 /// Class-balancing loss weights n / (K n_k) from per-class sample counts n_k (n their sum, K
 /// the number of classes), so every class weighs the same in the loss; 0 for an empty class.
