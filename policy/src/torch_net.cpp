@@ -39,16 +39,32 @@ PolicyNetImpl::PolicyNetImpl(Arch a, int size, const std::vector<HeadSpec>& hs, 
     heads.push_back(register_module("head_" + h.name,
                                     nn::Linear(features, static_cast<std::int64_t>(h.classes.size()))));
   }
+  // oneDNN's convolutions work on channels-last (NHWC) data: on NCHW tensors every layer
+  // reorders its input, output and gradients, which cost the paper preset at 480x480 more than
+  // half its training time (BENCHMARKS.md, issue 13). The layout changes no value.
+  for (auto& c : convs) c->weight.set_data(c->weight.contiguous(at::MemoryFormat::ChannelsLast));
 }
 
+namespace {
+
+// LibTorch 1.13 cannot convolve an empty batch (a rank's empty share of a short last batch in
+// data-parallel training) with channels-last weights: that batch takes them contiguous.
+torch::Tensor convolve(nn::Conv2d& conv, const torch::Tensor& x) {
+  if (x.size(0) > 0) return conv->forward(x);
+  return torch::conv2d(x, conv->weight.contiguous(), conv->bias, conv->options.stride(), 1);
+}
+
+}  // namespace
+
 std::vector<torch::Tensor> PolicyNetImpl::forward(torch::Tensor x) {
+  x = x.contiguous(at::MemoryFormat::ChannelsLast);
   if (arch == Arch::kPaper) {
-    x = torch::max_pool2d(torch::relu(convs[0]->forward(x)), 2);
-    x = torch::max_pool2d(torch::relu(convs[1]->forward(x)), 2);
+    x = torch::max_pool2d(torch::relu(convolve(convs[0], x)), 2);
+    x = torch::max_pool2d(torch::relu(convolve(convs[1], x)), 2);
     x = torch::relu(fc->forward(x.flatten(1)));
   } else {
     for (std::size_t i = 0; i < 4; ++i) {
-      x = convs[i]->forward(x);
+      x = convolve(convs[i], x);
       x = torch::relu(is_training() && train_batch_norm ? train_batch_norm(x, *bns[i]) : bns[i]->forward(x));
       if (i < 3) x = torch::max_pool2d(x, 2);
     }

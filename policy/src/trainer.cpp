@@ -114,10 +114,14 @@ json report_to_json(const HeadReport& r) {
 // threshold (128 KiB at first) straight back to the kernel and trims the heap top, so each
 // batch paid for fresh zeroed pages: 30 % of training's CPU went to the kernel, and the fast
 // preset on 28x28 photographs ran at 900 instead of 2,700 images/s (BENCHMARKS.md). Keeping
-// freed memory in the process costs only the peak it already had.
+// freed memory in the process costs only the peak it already had. Blocks above 32 MiB (the
+// largest threshold glibc takes) are always mapped unless mapping is off: the paper preset at
+// 480x480 allocates 470 MB activations and Adam temporaries each step, and spent 0.4 s of
+// every image in the kernel until they came from the heap too.
 void keep_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);  // glibc's largest on 64-bit
-  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, -1);  // never trim: the next step wants the pages again
   mallopt(M_TOP_PAD, 64 * 1024 * 1024);
 }
 

@@ -152,21 +152,39 @@ void expect_same_weights(const Runs& r) {
   EXPECT_FALSE(fs::exists(r.rank1_out.string() + ".partial"));
 }
 
+// SGD at a small learning rate, few steps: the two runs differ by the rounding of sums taken in
+// another order, which training amplifies. The fast preset's batch norm over small batches
+// amplifies it most: the same single process with 2 threads instead of 1 already differs by
+// 9e-4 after 5 steps of 8 at lr 0.01. Adam would amplify it further: its step is the gradient
+// over its own running magnitude, so for a gradient near zero a step of the learning rate.
+//
 // The fast preset has batch norm: two ranks must normalise by the global batch's statistics.
-// 29 training samples in batches of 8: the last batch of 5 is split 4 + 1.
+// 29 training samples, one global batch of 32 per epoch, split 16 + 13.
 TEST(DataParallel, TwoProcessesReachTheWeightsOfOneFastPreset) {
   TempDir dir("dp_fast");
-  const Runs r = train_both_ways(dir.path, {"--arch", "fast", "--epochs", "3", "--batch", "8", "--seed", "5",
-                                            "--val-fraction", "0.2", "--patience", "0"});
+  const Runs r = train_both_ways(dir.path, {"--arch", "fast", "--epochs", "3", "--batch", "32", "--seed", "5",
+                                            "--val-fraction", "0.2", "--patience", "0", "--optimizer", "sgd",
+                                            "--lr", "0.01"});
   expect_same_weights(r);
 }
 
-// The paper preset (no batch norm, mean-squared-error loss); a last batch of 1 leaves rank 1
-// an empty share.
+// The paper preset (no batch norm, mean-squared-error loss). 36 samples in batches of 10: the
+// last batch of 6 is split 5 + 1.
 TEST(DataParallel, TwoProcessesReachTheWeightsOfOnePaperPreset) {
   TempDir dir("dp_paper");
-  const Runs r = train_both_ways(dir.path, {"--arch", "paper", "--epochs", "2", "--batch", "4", "--seed", "2",
-                                            "--val-fraction", "0", "--no-augment"});
+  const Runs r = train_both_ways(dir.path, {"--arch", "paper", "--epochs", "2", "--batch", "10", "--seed", "2",
+                                            "--val-fraction", "0", "--no-augment", "--optimizer", "sgd",
+                                            "--lr", "0.01"});
+  expect_same_weights(r);
+}
+
+// An empty share: 3 samples (one per class) in a batch of 8 are all rank 0's; rank 1 still
+// takes part in every collective, batch norm's included.
+TEST(DataParallel, ARankWithAnEmptyShareOfTheBatch) {
+  TempDir dir("dp_empty");
+  const Runs r = train_both_ways(dir.path, {"--arch", "fast", "--epochs", "3", "--batch", "8", "--seed", "5",
+                                            "--val-fraction", "0", "--max-per-class", "1", "--optimizer", "sgd",
+                                            "--lr", "0.01"});
   expect_same_weights(r);
 }
 
