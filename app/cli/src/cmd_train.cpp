@@ -118,6 +118,7 @@ void add_train_command(CLI::App& root, CommandBody& body) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* cmd = root.add_subcommand("train", "Train the behaviour-cloning CNN and write a model directory");
   cmd->footer(
+      "Exit codes: 0 success, 1 bad input or failed run (a failed rendezvous included), 2 bad command line.\n"
       "Data-parallel over several processes (docs/distributed-training.md): the ranks come from torchrun "
       "(RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT), mpirun (OMPI_COMM_WORLD_RANK/_SIZE) or srun "
       "(SLURM_PROCID, SLURM_NTASKS), with MASTER_ADDR/MASTER_PORT naming rank 0 (default 127.0.0.1:29500). "
