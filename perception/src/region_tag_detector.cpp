@@ -96,7 +96,6 @@ std::vector<TagDetection> RegionTagDetector::detect(const vpImage<unsigned char>
     width_ = image.getWidth();
     height_ = image.getHeight();
   }
-  windows_.clear();
   bool full = known_.empty() || calls_ % search_.full_search_every == 0;
   if (!full) {
     windows_ = windows_for(image.getWidth(), image.getHeight());
@@ -107,7 +106,7 @@ std::vector<TagDetection> RegionTagDetector::detect(const vpImage<unsigned char>
   ++calls_;
   std::vector<TagDetection> found;
   if (full) {
-    windows_.clear();
+    windows_.clear();  // none were searched (or they were too large)
     found = detector_.detect(image);
   } else {
     for (const vpRect& w : windows_) {

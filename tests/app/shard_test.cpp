@@ -9,18 +9,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../support/env_lookup.hpp"
+
 namespace vbc::app {
 namespace {
 
 using ::testing::HasSubstr;
 
-EnvLookup env_of(std::map<std::string, std::string> vars) {
-  return [vars](const std::string& name) -> std::optional<std::string> {
-    const auto it = vars.find(name);
-    if (it == vars.end()) return std::nullopt;
-    return it->second;
-  };
-}
+using test::env_of;
 
 std::string error_of(const std::function<void()>& f) {
   try {

@@ -7,18 +7,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../support/env_lookup.hpp"
+
 namespace vbc::app {
 namespace {
 
 using ::testing::HasSubstr;
 
-EnvLookup env_of(std::map<std::string, std::string> vars) {
-  return [vars](const std::string& name) -> std::optional<std::string> {
-    const auto it = vars.find(name);
-    if (it == vars.end()) return std::nullopt;
-    return it->second;
-  };
-}
+using test::env_of;
 
 TEST(TrainRanks, NothingSetIsOneProcess) {
   const auto p = train_ranks_from_environment(env_of({}));

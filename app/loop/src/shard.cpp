@@ -4,15 +4,15 @@
 #include <stdexcept>
 
 namespace vbc::app {
-namespace {
 
-// A non-negative decimal integer, or throws naming `what`.
 int parse_count(const std::string& text, const std::string& what) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 9) {
     throw std::invalid_argument(what + " = '" + text + "'. Violated constraint: a non-negative integer");
   }
   return std::stoi(text);
 }
+
+namespace {
 
 Shard checked(int index, int count, const std::string& source, const std::string& what) {
   if (count < 1 || index < 0 || index >= count) {

@@ -3,22 +3,12 @@
 #include <stdexcept>
 
 namespace vbc::app {
-namespace {
-
-int parse_number(const std::string& text, const std::string& name) {
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 9) {
-    throw std::invalid_argument(name + " = '" + text + "'. Violated constraint: a non-negative integer");
-  }
-  return std::stoi(text);
-}
-
-}  // namespace
 
 policy::DataParallelConfig train_ranks_from_environment(const EnvLookup& env) {
   policy::DataParallelConfig p;
   auto number_or = [&](const std::string& name, int fallback) {
     const auto v = env(name);
-    return v ? parse_number(*v, name) : fallback;
+    return v ? parse_count(*v, name) : fallback;
   };
   if (env("RANK") || env("WORLD_SIZE")) {
     if (!env("RANK") || !env("WORLD_SIZE")) throw std::invalid_argument("RANK and WORLD_SIZE must be set together");

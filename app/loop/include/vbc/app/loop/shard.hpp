@@ -33,6 +33,10 @@ struct Shard {
 /// Parses "i/N" (0 <= i < N). @throws std::invalid_argument naming the text and the rule.
 Shard parse_shard(const std::string& text);
 
+/// A non-negative decimal integer (an environment variable's or --shard's), or throws
+/// std::invalid_argument "<what> = '<text>'. Violated constraint: a non-negative integer".
+int parse_count(const std::string& text, const std::string& what);
+
 /// Reads an environment variable; empty optional when unset. Tests pass their own.
 using EnvLookup = std::function<std::optional<std::string>(const std::string& name)>;
 /// The process environment (std::getenv).
