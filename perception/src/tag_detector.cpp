@@ -63,6 +63,9 @@ void TagDetectorConfig::validate() const {
   if (!(decode_sharpening >= 0.0)) {
     violated("decode_sharpening", decode_sharpening, "decode_sharpening >= 0");
   }
+  if (min_white_black_diff < 0 || min_white_black_diff > 255) {
+    violated("min_white_black_diff", min_white_black_diff, "0 <= min_white_black_diff <= 255");
+  }
   if (max_corrected_bits && (*max_corrected_bits < 0 || *max_corrected_bits > 3)) {
     violated("max_corrected_bits", *max_corrected_bits, "0 <= max_corrected_bits <= 3");
   }
@@ -92,6 +95,7 @@ TagDetector::TagDetector(TagDetectorConfig config) : config_(std::move(config)) 
   detector_->quad_sigma = static_cast<float>(config_.quad_sigma);
   detector_->refine_edges = config_.refine_edges;
   detector_->decode_sharpening = config_.decode_sharpening;
+  detector_->qtp.min_white_black_diff = config_.min_white_black_diff;
   for (const auto family : config_.families) {
     const auto fns = internal::apriltag_family_functions(family);
     families_.emplace_back(fns.create(), FamilyDeleter{fns.destroy});

@@ -1,5 +1,6 @@
 #include "vbc/perception/tag_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +54,9 @@ TEST(TagDetectorConfig, EachViolationNamesFieldValueAndRule) {
   c = {};
   c.quad_sigma = std::nan("");
   EXPECT_THAT(validate_message(c), HasSubstr("quad_sigma = nan"));
+  c = {};
+  c.min_white_black_diff = 256;
+  EXPECT_THAT(validate_message(c), HasSubstr("0 <= min_white_black_diff <= 255"));
   c = {};
   c.families.clear();
   EXPECT_THAT(validate_message(c), HasSubstr("at least one family"));
@@ -158,6 +162,23 @@ TEST_F(RegressionImage, DecimationAndThreadsKeepEveryTag) {
     // Edge refinement on the full image keeps the corners close to the undecimated ones.
     for (std::size_t c2 = 0; c2 < 4; ++c2) {
       EXPECT_LT(vpImagePoint::distance(got[k].corners[c2], expected[k].corners[c2]), 0.5);
+    }
+  }
+}
+
+TEST_F(RegressionImage, ARaisedContrastFloorKeepsEveryTagAtItsCorners) {
+  // The printed tags of a real photograph have far more contrast than 20 grey levels.
+  TagDetector reference;
+  const auto expected = reference.detect(image_);
+  TagDetectorConfig c;
+  c.min_white_black_diff = 20;
+  TagDetector raised(c);
+  const auto got = raised.detect(image_);
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].id, expected[k].id);
+    for (std::size_t c2 = 0; c2 < 4; ++c2) {
+      EXPECT_LT(vpImagePoint::distance(got[k].corners[c2], expected[k].corners[c2]), 0.05);
     }
   }
 }
@@ -297,6 +318,65 @@ TEST(SyntheticRenders, LibapriltagCornersWithinAThirdOfAPixelOfTheProjection) {
   const double worst = worst_corner_error_px(false);
   RecordProperty("worst_corner_error_px", std::to_string(worst));
   EXPECT_LT(worst, 0.35);
+}
+
+// The same render with its grey levels squeezed into [lo, lo + span].
+vpImage<unsigned char> with_contrast(const vpImage<unsigned char>& image, int lo, int span) {
+  vpImage<unsigned char> out(image.getHeight(), image.getWidth());
+  for (unsigned k = 0; k < image.getSize(); ++k) {
+    out.bitmap[k] = static_cast<unsigned char>(lo + (image.bitmap[k] * span + 127) / 255);
+  }
+  return out;
+}
+
+TEST(SyntheticRenders, TheContrastFloorDecidesWhetherAFaintTagIsFound) {
+  // libapriltag leaves out of quad detection every tile whose neighbourhood spans less than
+  // min_white_black_diff: a tag printed at 15 grey levels of contrast is found with the
+  // default floor of 5 and is invisible with a floor of 20.
+  const vpCameraParameters cam(600, 600, 320, 240);
+  const vpHomogeneousMatrix c_M_t(0.01, -0.01, 0.4, M_PI, 0.2, 0.3);
+  const auto faint = with_contrast(internal::render_tags({{TagFamily::k36h11, 7, 0.05, c_M_t}}, cam),
+                                   100, 15);
+  TagDetector default_floor;
+  const auto found = default_floor.detect(faint);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 7);
+  TagDetectorConfig c;
+  c.min_white_black_diff = 20;
+  EXPECT_TRUE(TagDetector(c).detect(faint).empty());
+}
+
+TEST(SyntheticRenders, ARaisedContrastFloorKeepsTheCornersOfNoisyRenders) {
+  // Sensor-like noise (sigma 2 grey levels) passes the default floor in flat regions; the
+  // raised floor of the closed loop must find the same tags at the same corners.
+  const vpCameraParameters cam(280, 280, 159.5, 119.5);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  TagDetector default_floor;
+  TagDetectorConfig c;
+  c.min_white_black_diff = 20;
+  TagDetector raised(c);
+  for (int k = 0; k < 6; ++k) {
+    const vpHomogeneousMatrix c_M_t =
+        vpHomogeneousMatrix(0.02 * unit(rng), 0.02 * unit(rng), 0.12 + 0.08 * (unit(rng) + 1),
+                            M_PI, 0, 0) *
+        vpHomogeneousMatrix(0, 0, 0, 0.4 * unit(rng), 0.4 * unit(rng), M_PI * unit(rng));
+    auto image = with_contrast(
+        internal::render_tags({{TagFamily::k36h11, 3 + k, 0.03, c_M_t}}, cam, 320, 240, 128), 30, 190);
+    for (unsigned p = 0; p < image.getSize(); ++p) {
+      image.bitmap[p] = static_cast<unsigned char>(std::clamp(image.bitmap[p] + noise(rng), 0.0, 255.0));
+    }
+    const auto expected = default_floor.detect(image);
+    const auto got = raised.detect(image);
+    ASSERT_EQ(expected.size(), 1u) << "pose " << k;
+    ASSERT_EQ(got.size(), 1u) << "pose " << k;
+    EXPECT_EQ(got[0].id, expected[0].id);
+    for (std::size_t c2 = 0; c2 < 4; ++c2) {
+      EXPECT_LT(vpImagePoint::distance(got[0].corners[c2], expected[0].corners[c2]), 0.05)
+          << "pose " << k << " corner " << c2;
+    }
+  }
 }
 
 TEST(SyntheticRenders, SeveralFamiliesInOneImage) {

@@ -41,6 +41,12 @@ struct TagDetectorConfig {
   bool refine_corners = false;
   /// Sharpening of the decoded bit samples (>= 0).
   double decode_sharpening = 0.25;
+  /// libapriltag's contrast floor (0 to 255 grey levels): a 4x4 tile whose neighbourhood
+  /// spans less than this is left out of quad detection. 5, libapriltag's default, keeps
+  /// dim, low-contrast tags; on a noisy image flat regions exceed it (sensor noise of sigma 2
+  /// spans about 12 levels over a 12x12 neighbourhood) and turn into thousands of speckle
+  /// clusters that cost most of the detection. The closed loop's noisy renders use 20.
+  int min_white_black_diff = 5;
   /// Bit errors corrected when decoding, 0 to 3; unset = automatic: libapriltag's default 2,
   /// but 1 for circle49h12, custom48h12 and standard52h13, whose 2-bit decode tables take
   /// 35 to 75 s and several GiB to build (measured; standard41h12 takes 1 s), and 0 for 16h5,

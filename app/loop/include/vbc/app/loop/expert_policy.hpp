@@ -20,6 +20,7 @@
 
 #include "vbc/app/io/servo_plot.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/loop_detector.hpp"
 #include "vbc/control/joint_homing.hpp"
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/region_tag_detector.hpp"
@@ -30,7 +31,8 @@ namespace vbc::app {
 /// Settings of the expert.
 struct ExpertConfig {
   control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
-  perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  /// Families are taken from the scenario; see loop_detector_config() for the rest.
+  perception::TagDetectorConfig detector = loop_detector_config();
   /// Detection in windows around the tags last seen, per camera. The scene camera's tags
   /// stand still but for the one handled: a full search every 4th look (2 s).
   perception::RegionSearchConfig scene_search{4};

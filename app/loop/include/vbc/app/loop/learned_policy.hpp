@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/loop_detector.hpp"
 #include "vbc/app/loop/phase_decider.hpp"
 #include "vbc/control/joint_homing.hpp"
 #include "vbc/control/skill_config.hpp"
@@ -43,7 +44,8 @@ namespace vbc::app {
 
 struct LearnedPolicyConfig {
   control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
-  perception::TagDetectorConfig detector;  ///< families are taken from the scenario
+  /// Families are taken from the scenario; see loop_detector_config() for the rest.
+  perception::TagDetectorConfig detector = loop_detector_config();
   /// Detection in windows around the tags last seen, per camera: a full search of the scene
   /// camera every 10th look (1 s at the default scene_every), of the wrist camera every 10th
   /// tick (a third of a second).
