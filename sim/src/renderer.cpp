@@ -71,12 +71,14 @@ void main() {
 }
 )";
 
-const char* kFragmentShader = R"(#version 330 core
+// Two builds of one fragment shader, with and without TEXTURED: llvmpipe runs both sides of
+// a branch on a uniform for every pixel, so one shader with a `use_texture` switch paid a
+// trilinear texture fetch for every untextured pixel (half the frame's cost).
+const char* kFragmentShader = R"(
 in vec3 n_world;
 in vec2 v_uv;
 uniform vec3 color;
 uniform float opacity;
-uniform int use_texture;
 uniform sampler2D tex;
 uniform vec3 light_dir;
 uniform float ambient;
@@ -85,7 +87,11 @@ out vec4 frag;
 void main() {
   vec3 n = normalize(n_world);
   float lambert = max(dot(n, -light_dir), 0.0);
-  vec3 base = use_texture != 0 ? texture(tex, v_uv).rgb : color;
+#ifdef TEXTURED
+  vec3 base = texture(tex, v_uv).rgb;
+#else
+  vec3 base = color;
+#endif
   frag = vec4(base * (ambient + diffuse * lambert), opacity);
 }
 )";
@@ -239,8 +245,9 @@ void release(MeshBuffers& b) {
   glDeleteVertexArrays(1, &b.vao);
 }
 
-GLuint compile(GLenum type, const char* src) {
+GLuint compile(GLenum type, const std::string& source) {
   const GLuint s = glCreateShader(type);
+  const char* src = source.c_str();
   glShaderSource(s, 1, &src, nullptr);
   glCompileShader(s);
   GLint ok = 0;
@@ -251,6 +258,40 @@ GLuint compile(GLenum type, const char* src) {
     throw std::runtime_error(std::string("Renderer: shader compilation failed: ") + log);
   }
   return s;
+}
+
+// A linked program and the locations of its uniforms.
+struct ShaderProgram {
+  GLuint id = 0;
+  GLint mvp = -1, model = -1, normal = -1, color = -1, opacity = -1, tex = -1, light = -1,
+        ambient = -1, diffuse = -1;
+};
+
+ShaderProgram link_program(bool textured) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, std::string("#version 330 core\n") +
+                                                    (textured ? "#define TEXTURED\n" : "") +
+                                                    kFragmentShader);
+  ShaderProgram p;
+  p.id = glCreateProgram();
+  glAttachShader(p.id, vs);
+  glAttachShader(p.id, fs);
+  glLinkProgram(p.id);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(p.id, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("Renderer: shader program link failed");
+  p.mvp = glGetUniformLocation(p.id, "mvp");
+  p.model = glGetUniformLocation(p.id, "model");
+  p.normal = glGetUniformLocation(p.id, "normal_matrix");
+  p.color = glGetUniformLocation(p.id, "color");
+  p.opacity = glGetUniformLocation(p.id, "opacity");
+  p.tex = glGetUniformLocation(p.id, "tex");
+  p.light = glGetUniformLocation(p.id, "light_dir");
+  p.ambient = glGetUniformLocation(p.id, "ambient");
+  p.diffuse = glGetUniformLocation(p.id, "diffuse");
+  return p;
 }
 
 }  // namespace
@@ -274,9 +315,7 @@ struct Renderer::Impl {
   PixelNoise noise;
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
-  GLuint program = 0;
-  GLint u_mvp = -1, u_model = -1, u_normal = -1, u_color = -1, u_opacity = -1, u_use_tex = -1,
-        u_tex = -1, u_light = -1, u_ambient = -1, u_diffuse = -1;
+  ShaderProgram plain, textured;
   MeshBuffers cube, cylinder, sphere, quad;
   std::map<std::string, GLuint> textures;
   std::map<std::string, MeshBuffers> meshes;
@@ -447,27 +486,8 @@ Renderer::Renderer(RenderConfig config) : impl_(std::make_unique<Impl>()) {
   r.config = config;
   r.noise = PixelNoise(config.noise_sigma, config.noise_seed);
   r.open_display();
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  r.program = glCreateProgram();
-  glAttachShader(r.program, vs);
-  glAttachShader(r.program, fs);
-  glLinkProgram(r.program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(r.program, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("Renderer: shader program link failed");
-  r.u_mvp = glGetUniformLocation(r.program, "mvp");
-  r.u_model = glGetUniformLocation(r.program, "model");
-  r.u_normal = glGetUniformLocation(r.program, "normal_matrix");
-  r.u_color = glGetUniformLocation(r.program, "color");
-  r.u_opacity = glGetUniformLocation(r.program, "opacity");
-  r.u_use_tex = glGetUniformLocation(r.program, "use_texture");
-  r.u_tex = glGetUniformLocation(r.program, "tex");
-  r.u_light = glGetUniformLocation(r.program, "light_dir");
-  r.u_ambient = glGetUniformLocation(r.program, "ambient");
-  r.u_diffuse = glGetUniformLocation(r.program, "diffuse");
+  r.plain = link_program(false);
+  r.textured = link_program(true);
   r.cube = upload(unit_cube());
   r.cylinder = upload(unit_cylinder());
   r.sphere = upload(unit_sphere());
@@ -482,7 +502,8 @@ Renderer::~Renderer() {
   for (MeshBuffers* b : {&r.cube, &r.cylinder, &r.sphere, &r.quad}) release(*b);
   for (auto& m : r.meshes) release(m.second);
   for (auto& t : r.textures) glDeleteTextures(1, &t.second);
-  glDeleteProgram(r.program);
+  glDeleteProgram(r.plain.id);
+  glDeleteProgram(r.textured.id);
   eglMakeCurrent(r.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(r.display, r.context);
   // The display is shared per process (EGL returns the same handle): not terminated here, so
@@ -548,13 +569,15 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
   const Rgb& bg = r.config.background;
   glClearColor(float(bg[0]), float(bg[1]), float(bg[2]), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glUseProgram(r.program);
   const auto& L = r.config.light_direction;
   const double ln = std::hypot(L[0], L[1], L[2]);
-  glUniform3f(r.u_light, float(L[0] / ln), float(L[1] / ln), float(L[2] / ln));
-  glUniform1f(r.u_ambient, float(r.config.ambient));
-  glUniform1f(r.u_diffuse, float(r.config.diffuse));
-  glUniform1i(r.u_tex, 0);
+  for (const ShaderProgram* p : {&r.plain, &r.textured}) {
+    glUseProgram(p->id);
+    glUniform3f(p->light, float(L[0] / ln), float(L[1] / ln), float(L[2] / ln));
+    glUniform1f(p->ambient, float(r.config.ambient));
+    glUniform1f(p->diffuse, float(r.config.diffuse));
+    glUniform1i(p->tex, 0);
+  }
   glActiveTexture(GL_TEXTURE0);
 
   // Opaque first, then translucent (no sorting among those: the scene has few).
@@ -590,13 +613,14 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
       const double s = c == 0 ? sx : c == 1 ? sy : sz;
       for (int rr = 0; rr < 3; ++rr) nm[c * 3 + rr] = float(M[rr][c] / (s != 0 ? s : 1));
     }
-    glUniformMatrix4fv(r.u_mvp, 1, GL_FALSE, mvp.data());
-    glUniformMatrix4fv(r.u_model, 1, GL_FALSE, model.data());
-    glUniformMatrix3fv(r.u_normal, 1, GL_FALSE, nm);
-    glUniform3f(r.u_color, float(v.color[0]), float(v.color[1]), float(v.color[2]));
-    glUniform1f(r.u_opacity, float(v.opacity));
     const bool textured = v.kind == Visual::Kind::kQuad && !v.texture.empty();
-    glUniform1i(r.u_use_tex, textured ? 1 : 0);
+    const ShaderProgram& p = textured ? r.textured : r.plain;
+    glUseProgram(p.id);
+    glUniformMatrix4fv(p.mvp, 1, GL_FALSE, mvp.data());
+    glUniformMatrix4fv(p.model, 1, GL_FALSE, model.data());
+    glUniformMatrix3fv(p.normal, 1, GL_FALSE, nm);
+    glUniform3f(p.color, float(v.color[0]), float(v.color[1]), float(v.color[2]));
+    glUniform1f(p.opacity, float(v.opacity));
     if (textured) glBindTexture(GL_TEXTURE_2D, r.texture(v));
     if (v.opacity < 1) {
       glEnable(GL_BLEND);
