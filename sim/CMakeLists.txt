@@ -4,6 +4,7 @@
 vbc_add_component(sim
   SOURCES
     src/arm_interface.cpp
+    src/frame_on_demand.cpp
     src/pixel_noise.cpp
     src/renderer.cpp
     src/sim_config.cpp

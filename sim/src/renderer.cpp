@@ -1,5 +1,6 @@
 #include "vbc/sim/renderer.hpp"
 
+#include "vbc/sim/frame_on_demand.hpp"
 #include "vbc/sim/pixel_noise.hpp"
 
 #include <algorithm>
@@ -331,6 +332,12 @@ struct Renderer::Impl {
     }
   }
   void ensure_framebuffer(unsigned w, unsigned h);
+  /// @throws std::invalid_argument for a zero or huge image size or invalid intrinsics.
+  static void check_view(const CameraView& view);
+  /// Clears and draws `scene` inside `region` of the framebuffer (resolved when multisampled).
+  void draw(const std::vector<Visual>& scene, const CameraView& view, const cv::Rect& region);
+  /// Reads `region` back into the same pixels of `bgr` and adds the frame's noise there.
+  void read_region(const cv::Rect& region, std::uint64_t noise_frame, cv::Mat& bgr);
   void free_framebuffer();
   GLuint texture(const Visual& v);
   const MeshBuffers& mesh(const Visual& v, MeshBuffers& scratch);
@@ -530,8 +537,7 @@ std::string Renderer::gl_renderer() const {
   return std::string(name ? name : "?") + " (" + (version ? version : "?") + ")";
 }
 
-cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& view,
-                         cv::Mat* depth) {
+void Renderer::Impl::check_view(const CameraView& view) {
   if (view.width == 0 || view.height == 0 || view.width > 8192 || view.height > 8192) {
     throw std::invalid_argument("Renderer::render: image size " + std::to_string(view.width) +
                                 "x" + std::to_string(view.height) +
@@ -542,10 +548,13 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
     throw std::invalid_argument("Renderer::render: intrinsics px = " + num(fx) + ", py = " +
                                 num(fy) + ". Violated constraint: px > 0, py > 0");
   }
-  Impl& r = *impl_;
-  r.make_current();
-  r.ensure_framebuffer(view.width, view.height);
-  const double w = view.width, h = view.height, n = r.config.near_clip, f = r.config.far_clip;
+}
+
+void Renderer::Impl::draw(const std::vector<Visual>& scene, const CameraView& view, const cv::Rect& region) {
+  make_current();
+  ensure_framebuffer(view.width, view.height);
+  const double fx = view.cam.get_px(), fy = view.cam.get_py();
+  const double w = view.width, h = view.height, n = config.near_clip, f = config.far_clip;
   // ViSP puts pixel centres at integers, GL at +0.5: shift the principal point by half a pixel.
   const double cx = view.cam.get_u0() + 0.5, cy = view.cam.get_v0() + 0.5;
   Mat4 P{};
@@ -562,20 +571,24 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
   const vpHomogeneousMatrix w_M_eye = view.w_M_c * vpHomogeneousMatrix(0, 0, 0, M_PI, 0, 0);
   const Mat4 PV = mul(P, to_gl(w_M_eye.inverse()));
 
-  glBindFramebuffer(GL_FRAMEBUFFER, r.config.samples > 1 ? r.ms_fbo : r.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, config.samples > 1 ? ms_fbo : fbo);
   glViewport(0, 0, GLsizei(w), GLsizei(h));
+  // Only the region is cleared and shaded: llvmpipe rasterises the same pixels with the same
+  // arithmetic whatever the scissor, so a region equals that part of a whole frame.
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(region.x, region.y, region.width, region.height);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
-  const Rgb& bg = r.config.background;
+  const Rgb& bg = config.background;
   glClearColor(float(bg[0]), float(bg[1]), float(bg[2]), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const auto& L = r.config.light_direction;
+  const auto& L = config.light_direction;
   const double ln = std::hypot(L[0], L[1], L[2]);
-  for (const ShaderProgram* p : {&r.plain, &r.textured}) {
+  for (const ShaderProgram* p : {&plain, &textured}) {
     glUseProgram(p->id);
     glUniform3f(p->light, float(L[0] / ln), float(L[1] / ln), float(L[2] / ln));
-    glUniform1f(p->ambient, float(r.config.ambient));
-    glUniform1f(p->diffuse, float(r.config.diffuse));
+    glUniform1f(p->ambient, float(config.ambient));
+    glUniform1f(p->diffuse, float(config.diffuse));
     glUniform1i(p->tex, 0);
   }
   glActiveTexture(GL_TEXTURE0);
@@ -613,15 +626,15 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
       const double s = c == 0 ? sx : c == 1 ? sy : sz;
       for (int rr = 0; rr < 3; ++rr) nm[c * 3 + rr] = float(M[rr][c] / (s != 0 ? s : 1));
     }
-    const bool textured = v.kind == Visual::Kind::kQuad && !v.texture.empty();
-    const ShaderProgram& p = textured ? r.textured : r.plain;
+    const bool has_texture = v.kind == Visual::Kind::kQuad && !v.texture.empty();
+    const ShaderProgram& p = has_texture ? textured : plain;
     glUseProgram(p.id);
     glUniformMatrix4fv(p.mvp, 1, GL_FALSE, mvp.data());
     glUniformMatrix4fv(p.model, 1, GL_FALSE, model.data());
     glUniformMatrix3fv(p.normal, 1, GL_FALSE, nm);
     glUniform3f(p.color, float(v.color[0]), float(v.color[1]), float(v.color[2]));
     glUniform1f(p.opacity, float(v.opacity));
-    if (textured) glBindTexture(GL_TEXTURE_2D, r.texture(v));
+    if (has_texture) glBindTexture(GL_TEXTURE_2D, texture(v));
     if (v.opacity < 1) {
       glEnable(GL_BLEND);
       glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -629,7 +642,7 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
       glDisable(GL_BLEND);
     }
     MeshBuffers scratch;
-    const MeshBuffers& mb = r.mesh(v, scratch);
+    const MeshBuffers& mb = mesh(v, scratch);
     glBindVertexArray(mb.vao);
     glDrawElements(GL_TRIANGLES, mb.count, GL_UNSIGNED_INT, nullptr);
     if (scratch.vao) release(scratch);
@@ -637,23 +650,47 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
   glBindVertexArray(0);
   glDisable(GL_BLEND);
 
-  if (r.config.samples > 1) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, r.ms_fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.fbo);
-    glBlitFramebuffer(0, 0, GLint(w), GLint(h), 0, 0, GLint(w), GLint(h), GL_COLOR_BUFFER_BIT,
+  if (config.samples > 1) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    const GLint x0 = region.x, y0 = region.y, x1 = region.br().x, y1 = region.br().y;
+    glBlitFramebuffer(x0, y0, x1, y1, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
                       GL_NEAREST);
-    if (depth) {
-      glBlitFramebuffer(0, 0, GLint(w), GLint(h), 0, 0, GLint(w), GLint(h), GL_DEPTH_BUFFER_BIT,
-                        GL_NEAREST);
-    }
   }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo);
+  glDisable(GL_SCISSOR_TEST);
+}
+
+void Renderer::Impl::read_region(const cv::Rect& region, std::uint64_t noise_frame, cv::Mat& bgr) {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  cv::Mat bgr(int(h), int(w), CV_8UC3);
-  glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_BGR, GL_UNSIGNED_BYTE, bgr.data);
+  glPixelStorei(GL_PACK_ROW_LENGTH, bgr.cols);
+  glReadPixels(region.x, region.y, region.width, region.height, GL_BGR, GL_UNSIGNED_BYTE,
+               bgr.ptr<std::uint8_t>(region.y) + 3 * region.x);
+  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  noise.add_to(bgr, region, noise_frame);
+}
+
+void Renderer::render_region(const std::vector<Visual>& scene, const CameraView& view,
+                             const cv::Rect& region, std::uint64_t noise_frame, cv::Mat& bgr) {
+  Impl& r = *impl_;
+  r.draw(scene, view, region);
+  r.read_region(region, noise_frame, bgr);
+}
+
+cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& view,
+                         cv::Mat* depth) {
+  Impl& r = *impl_;
+  Impl::check_view(view);
+  const cv::Rect all(0, 0, int(view.width), int(view.height));
+  cv::Mat bgr(all.height, all.width, CV_8UC3);
+  const std::uint64_t noise_frame = r.noise.take_frame(bgr);
+  r.draw(scene, view, all);
   if (depth) {
-    depth->create(int(h), int(w), CV_32FC1);
-    glReadPixels(0, 0, GLsizei(w), GLsizei(h), GL_DEPTH_COMPONENT, GL_FLOAT, depth->data);
+    const double n = r.config.near_clip, f = r.config.far_clip;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo);
+    depth->create(all.height, all.width, CV_32FC1);
+    glReadPixels(0, 0, all.width, all.height, GL_DEPTH_COMPONENT, GL_FLOAT, depth->data);
     for (int y = 0; y < depth->rows; ++y) {
       auto* row = depth->ptr<float>(y);
       for (int x = 0; x < depth->cols; ++x) {
@@ -663,9 +700,16 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
       }
     }
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  r.noise.add_to(bgr);
+  r.read_region(all, noise_frame, bgr);
   return bgr;
+}
+
+FrameOnDemand Renderer::begin_frame(std::shared_ptr<const std::vector<Visual>> scene,
+                                    const CameraView& view) {
+  Impl::check_view(view);
+  cv::Mat bgr(int(view.height), int(view.width), CV_8UC3, cv::Scalar::all(0));
+  const std::uint64_t noise_frame = impl_->noise.take_frame(bgr);
+  return FrameOnDemand(*this, std::move(scene), view, noise_frame, std::move(bgr));
 }
 
 }  // namespace vbc::sim

@@ -1,5 +1,8 @@
 #include "vbc/sim/pixel_noise.hpp"
 
+#include <algorithm>
+#include <cstdint>
+#include <vector>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -91,6 +94,92 @@ TEST(PixelNoise, ZeroSigmaLeavesTheImageAndBadInputIsRefused) {
   some.add_to(odd);
   cv::Mat last_column = odd.col(12).clone().reshape(1);
   EXPECT_GT(cv::norm(last_column - 128, cv::NORM_L1) + cv::norm(128 - last_column, cv::NORM_L1), 0.0);
+}
+
+
+// A second implementation, sequential, as PixelNoise was first written: splitmix64 drawn in
+// order, four 16-bit draws per number, each row starting a new number and drawing one more
+// after its last byte; each draw indexes the inverse-CDF table of the rounded Gaussian.
+struct SequentialNoise {
+  std::uint64_t state;
+  std::vector<int> table;
+  SequentialNoise(double sigma, std::uint64_t seed) : state(seed), table(1 << 16) {
+    auto cdf = [sigma](double x) { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
+    int k = static_cast<int>(std::floor(-12 * sigma));
+    double upper = cdf(k + 0.5);
+    for (int u = 0; u < (1 << 16); ++u) {
+      while (upper < (u + 0.5) / (1 << 16)) upper = cdf(++k + 0.5);
+      table[std::size_t(u)] = k;
+    }
+  }
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  void add_to(cv::Mat& image) {
+    const std::size_t row_bytes = std::size_t(image.cols) * image.elemSize();
+    for (int y = 0; y < image.rows; ++y) {
+      std::uint8_t* p = image.ptr<std::uint8_t>(y);
+      std::size_t i = 0;
+      for (; i + 4 <= row_bytes; i += 4) {
+        std::uint64_t r = next();
+        for (int b = 0; b < 4; ++b, r >>= 16) p[i + b] = std::uint8_t(std::clamp(p[i + b] + table[r & 0xFFFF], 0, 255));
+      }
+      for (std::uint64_t r = next(); i < row_bytes; ++i, r >>= 16) {
+        p[i] = std::uint8_t(std::clamp(p[i] + table[r & 0xFFFF], 0, 255));
+      }
+    }
+  }
+};
+
+TEST(PixelNoise, FramesEqualTheSequentialDefinition) {
+  for (const cv::Size size : {cv::Size(64, 48), cv::Size(13, 7), cv::Size(320, 240)}) {
+    PixelNoise noise(2.0, 77);
+    SequentialNoise reference(2.0, 77);
+    for (int f = 0; f < 3; ++f) {
+      cv::Mat a(size, CV_8UC3, cv::Scalar(128, 60, 250)), b = a.clone();
+      noise.add_to(a);
+      reference.add_to(b);
+      EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << size << " frame " << f;
+    }
+  }
+}
+
+TEST(PixelNoise, RegionsInAnyOrderGetTheWholeFramesNoise) {
+  for (const cv::Size size : {cv::Size(64, 48), cv::Size(13, 7)}) {
+    PixelNoise whole(2.0, 9), parts(2.0, 9);
+    cv::Mat expected(size, CV_8UC3, cv::Scalar(90, 128, 200)), got = expected.clone();
+    cv::Mat untouched = got.clone();
+    whole.add_to(expected);
+    const std::uint64_t frame = parts.take_frame(got);
+    // Overlap-free regions, out of order, with odd widths and edges.
+    const std::vector<cv::Rect> regions = {cv::Rect(5, 3, 7, 4), cv::Rect(0, 0, size.width, 3),
+                                           cv::Rect(0, 3, 5, size.height - 3),
+                                           cv::Rect(12, 3, size.width - 12, size.height - 3),
+                                           cv::Rect(5, 7, 7, size.height - 7)};
+    for (const cv::Rect& r : regions) parts.add_to(got, r, frame);
+    EXPECT_EQ(cv::norm(expected, got, cv::NORM_INF), 0.0) << size;
+    // A region alone changes only its pixels.
+    PixelNoise one(2.0, 9);
+    const std::uint64_t f1 = one.take_frame(untouched);
+    cv::Mat before = untouched.clone();
+    one.add_to(untouched, cv::Rect(5, 3, 7, 4), f1);
+    cv::Mat outside = cv::Mat::ones(size, CV_8UC1);
+    outside(cv::Rect(5, 3, 7, 4)).setTo(0);
+    cv::Mat diff;
+    cv::absdiff(before, untouched, diff);
+    EXPECT_GT(cv::norm(diff, cv::NORM_L1), 0.0);
+    std::vector<cv::Mat> ch;
+    cv::split(diff, ch);
+    for (const cv::Mat& c : ch) EXPECT_EQ(cv::countNonZero(c & outside), 0);
+    // Both streams go on in step: the next frames are equal.
+    cv::Mat n1(size, CV_8UC3, cv::Scalar(128, 128, 128)), n2 = n1.clone();
+    whole.add_to(n1);
+    parts.add_to(n2);
+    EXPECT_EQ(cv::norm(n1, n2, cv::NORM_INF), 0.0);
+  }
 }
 
 }  // namespace

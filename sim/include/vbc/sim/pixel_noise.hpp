@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 
 namespace vbc::sim {
 
@@ -19,9 +20,17 @@ class PixelNoise {
   explicit PixelNoise(double sigma = 0.0, std::uint64_t seed = 1);
 
   /// Adds the next noise of the stream to every channel of `image` (8-bit, any channels),
-  /// saturating at 0 and 255.
+  /// saturating at 0 and 255. Same as add_to(image, whole image, take_frame(image)).
   /// @throws std::invalid_argument for an image that is not 8-bit.
   void add_to(cv::Mat& image);
+
+  /// Where the stream stands for a frame of `image`'s size and type, and advances the stream
+  /// past it: the frame's noise can then be added region by region, in any order.
+  std::uint64_t take_frame(const cv::Mat& image);
+  /// Adds to `region` of `image` exactly the noise add_to(image) adds there for the frame at
+  /// `frame` (from take_frame): splitmix64 is counter-based, so any pixel's draw is direct.
+  /// @throws std::invalid_argument for an image that is not 8-bit.
+  void add_to(cv::Mat& image, const cv::Rect& region, std::uint64_t frame) const;
 
   double sigma() const { return sigma_; }
 
@@ -29,7 +38,8 @@ class PixelNoise {
   static double level_probability(double sigma, int k);
 
  private:
-  std::uint64_t next();
+  /// Draws of the stream for one image row of `row_bytes`: one per 4 bytes, and one more.
+  static std::size_t draws_per_row(std::size_t row_bytes) { return row_bytes / 4 + 1; }
 
   double sigma_;
   std::uint64_t state_;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 
@@ -48,6 +49,8 @@ struct CameraView {
   vpHomogeneousMatrix w_M_c;  ///< ViSP camera frame: x right, y down, z optical axis
 };
 
+class FrameOnDemand;  // frame_on_demand.hpp
+
 /// The renderer. Owns an EGL display and GL context; not copyable; one thread at a time.
 class Renderer {
  public:
@@ -71,10 +74,21 @@ class Renderer {
   cv::Mat render(const std::vector<Visual>& scene, const CameraView& view,
                  cv::Mat* depth = nullptr);
 
+  /// Starts a frame that is rendered region by region, as its reader asks (FrameOnDemand):
+  /// pixels equal render()'s, noise included, wherever it is rendered. It takes the frame's
+  /// noise now, so the frames after it are those render() would give.
+  /// @throws std::invalid_argument for a zero image size or invalid intrinsics
+  FrameOnDemand begin_frame(std::shared_ptr<const std::vector<Visual>> scene, const CameraView& view);
+
   /// "OpenGL renderer string (version)" of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
   std::string gl_renderer() const;
 
  private:
+  friend class FrameOnDemand;  // frame_on_demand.hpp
+  /// Draws `region` of the frame into the same pixels of `bgr`, with the noise of `noise_frame`.
+  void render_region(const std::vector<Visual>& scene, const CameraView& view, const cv::Rect& region,
+                     std::uint64_t noise_frame, cv::Mat& bgr);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
