@@ -90,23 +90,29 @@ std::vector<vpRect> RegionTagDetector::windows_for(unsigned width, unsigned heig
   return windows;
 }
 
+std::optional<std::vector<vpRect>> RegionTagDetector::next_windows(unsigned width, unsigned height) const {
+  if (width != width_ || height != height_ || known_.empty() || calls_ % search_.full_search_every == 0) {
+    return std::nullopt;
+  }
+  std::vector<vpRect> windows = windows_for(width, height);
+  double area = 0;
+  for (const vpRect& w : windows) area += w.getWidth() * w.getHeight();
+  if (area > search_.max_window_fraction * width * height) return std::nullopt;  // too large
+  return windows;
+}
+
 std::vector<TagDetection> RegionTagDetector::detect(const vpImage<unsigned char>& image) {
   if (image.getWidth() != width_ || image.getHeight() != height_) {
     reset();  // another stream, or a resized one: the old places mean nothing
     width_ = image.getWidth();
     height_ = image.getHeight();
   }
-  bool full = known_.empty() || calls_ % search_.full_search_every == 0;
-  if (!full) {
-    windows_ = windows_for(image.getWidth(), image.getHeight());
-    double area = 0;
-    for (const vpRect& w : windows_) area += w.getWidth() * w.getHeight();
-    full = area > search_.max_window_fraction * image.getWidth() * image.getHeight();
-  }
+  std::optional<std::vector<vpRect>> planned = next_windows(image.getWidth(), image.getHeight());
+  const bool full = !planned;
+  windows_ = planned ? std::move(*planned) : std::vector<vpRect>{};  // none when full
   ++calls_;
   std::vector<TagDetection> found;
   if (full) {
-    windows_.clear();  // none were searched (or they were too large)
     found = detector_.detect(image);
   } else {
     for (const vpRect& w : windows_) {

@@ -1,5 +1,7 @@
 #include "vbc/policy/policy_model.hpp"
 
+#include <algorithm>
+
 #include <stdexcept>
 
 #include <opencv2/dnn.hpp>
@@ -44,6 +46,14 @@ const ModelInfo& PolicyModel::info() const { return impl_->info; }
 
 cv::Mat PolicyModel::crop(const cv::Mat& frame, const cv::Rect& roi) const {
   return crop_to_input(frame, roi, impl_->info.roi_margin, impl_->info.input_size, impl_->info.channels);
+}
+
+cv::Rect PolicyModel::crop_source(const cv::Size& frame_size, const cv::Rect& roi) const {
+  const cv::Rect region = crop_region(roi, impl_->info.roi_margin, frame_size);
+  const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), frame_size);
+  if (inside.area() > 0 || frame_size.area() == 0) return inside;
+  // crop_to_input then replicates the nearest pixel.
+  return cv::Rect(std::clamp(region.x, 0, frame_size.width - 1), std::clamp(region.y, 0, frame_size.height - 1), 1, 1);
 }
 
 std::vector<cv::Mat> PolicyModel::predict(const std::vector<cv::Mat>& crops) {

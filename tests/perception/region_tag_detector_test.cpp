@@ -195,6 +195,48 @@ TEST(RenderedSequence, WindowsCoveringMostOfTheFrameFallBackToAFullSearch) {
   EXPECT_FALSE(roomy.last_search_was_full());
 }
 
+TEST(RenderedSequence, NextWindowsForetellEachSearchAndOnlyTheirPixelsMatter) {
+  // A reader may provide only the foretold windows of a frame (the closed loop renders only
+  // those): detections on a frame blank outside them equal those on the whole frame.
+  RegionSearchConfig search;
+  search.full_search_every = 4;
+  search.keep_lost_calls = 1;
+  RegionTagDetector detector({}, search), on_blanked({}, search);
+  std::vector<vpImage<unsigned char>> frames;
+  for (int k = 0; k < 10; ++k) {
+    std::vector<internal::RenderedTag> tags = {tag_at(1, -0.12 + 0.005 * k, -0.08)};
+    if (k >= 2) tags.push_back(tag_at(2, 0.12, 0.08 - 0.004 * k));
+    if (k == 5 || k == 6) tags.erase(tags.begin());  // tag 1 hidden for two frames
+    frames.push_back(scene(tags));
+  }
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const vpImage<unsigned char>& image = frames[k];
+    const auto planned = detector.next_windows(image.getWidth(), image.getHeight());
+    EXPECT_EQ(planned.has_value(), on_blanked.next_windows(image.getWidth(), image.getHeight()).has_value());
+    vpImage<unsigned char> blanked(image.getHeight(), image.getWidth(), 0);
+    if (planned) {
+      for (const vpRect& w : *planned) {
+        for (unsigned i = unsigned(w.getTop()); i < unsigned(w.getBottom()); ++i) {
+          for (unsigned j = unsigned(w.getLeft()); j < unsigned(w.getRight()); ++j) blanked[i][j] = image[i][j];
+        }
+      }
+    } else {
+      blanked = image;
+    }
+    const std::vector<TagDetection> got = detector.detect(image);
+    EXPECT_EQ(detector.last_search_was_full(), !planned) << "frame " << k;
+    if (planned) {
+      ASSERT_EQ(detector.last_windows().size(), planned->size()) << "frame " << k;
+      for (std::size_t w = 0; w < planned->size(); ++w) {
+        EXPECT_EQ(detector.last_windows()[w], (*planned)[w]) << "frame " << k;
+      }
+    }
+    expect_same_detections(on_blanked.detect(blanked), got, "frame " + std::to_string(k));
+  }
+  // Another size: a full search.
+  EXPECT_FALSE(detector.next_windows(320, 240).has_value());
+}
+
 TEST(RenderedSequence, AnotherImageSizeStartsAgainWithAFullSearch) {
   RegionTagDetector detector;
   const vpImage<unsigned char> image = scene({tag_at(1, 0.0, 0.0)});

@@ -63,6 +63,18 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions
                               "model directory (model.json, model.onnx)");
 }
 
+void Observation::need(std::size_t camera, const cv::Rect& region) const {
+  if (camera >= frames.size() || frames[camera] == nullptr) return;
+  std::optional<ScopedStage> stage;
+  if (profile != nullptr && cameras != nullptr) stage.emplace(profile, "render " + (*cameras)[camera].name);
+  frames[camera]->render(region);
+}
+
+void Observation::need_all(std::size_t camera) const {
+  if (camera >= frames.size() || frames[camera] == nullptr) return;
+  need(camera, cv::Rect(0, 0, frames[camera]->image().cols, frames[camera]->image().rows));
+}
+
 namespace {
 
 // The profile's sub-stage of a physics step, by the objects the step must integrate.
@@ -72,6 +84,27 @@ const char* physics_state_stage(const sim::World& world) {
     if (!world.object_asleep(i)) return "physics/objects awake";
   }
   return "physics/objects asleep";
+}
+
+// CPU and wall seconds the profile holds for these stages so far (0 without a profile).
+double stage_cpu(const StageProfile* profile, const std::vector<std::string>& stages) {
+  double sum = 0;
+  if (profile == nullptr) return sum;
+  for (const std::string& s : stages) {
+    const auto it = profile->stages().find(s);
+    if (it != profile->stages().end()) sum += it->second.cpu_s;
+  }
+  return sum;
+}
+
+double stage_wall(const StageProfile* profile, const std::vector<std::string>& stages) {
+  double sum = 0;
+  if (profile == nullptr) return sum;
+  for (const std::string& s : stages) {
+    const auto it = profile->stages().find(s);
+    if (it != profile->stages().end()) sum += it->second.wall_s;
+  }
+  return sum;
 }
 
 policy::CameraSpec camera_spec(const ScenarioCamera& c) {
@@ -221,6 +254,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep, record_index);
   }
 
+  const bool on_demand = policy.renders_on_demand();
   std::vector<std::string> render_stage;  // "render <camera>", built once, not per tick
   for (const ScenarioCamera& c : sc.cameras) render_stage.push_back("render " + c.name);
   const double dt = 1.0 / sc.control_rate;
@@ -254,9 +288,11 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
       obs.w_M_c.push_back(c.on_wrist ? world.w_M_c() : c.view.w_M_c);
     }
     obs.images.assign(sc.cameras.size(), cv::Mat());
+    obs.frames.assign(sc.cameras.size(), nullptr);
+    std::vector<sim::FrameOnDemand> frames(sc.cameras.size());  // this tick's, read in act()
     const bool want_video = video_open && tick % m.options.video_every == 0;
     if (render) {
-      const std::vector<sim::Visual> visuals = world.visuals();
+      const auto visuals = std::make_shared<const std::vector<sim::Visual>>(world.visuals());
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
         const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
                               (record && int(i) == m.wrist_camera);
@@ -264,7 +300,13 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         sim::CameraView view = scene.cameras[i].view;  // where the camera really is
         if (scene.cameras[i].on_wrist) view.w_M_c = obs.w_M_c[i];
         ScopedStage stage(profile, render_stage[i]);
-        obs.images[i] = m.renderer->render(visuals, view);
+        if (on_demand && !recorded) {
+          frames[i] = m.renderer->begin_frame(visuals, view);
+          obs.images[i] = frames[i].image();
+          obs.frames[i] = &frames[i];
+        } else {
+          obs.images[i] = m.renderer->render(*visuals, view);
+        }
       }
     }
     if (policy.uses_ground_truth()) {
@@ -276,8 +318,16 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     }
     Action action;
     {
-      ScopedStage stage(profile, "policy");
+      // The policy's time, less what it spent rendering on demand (in "render <camera>").
+      const double render_cpu0 = stage_cpu(profile, render_stage), cpu0 = process_cpu_seconds();
+      const double render_wall0 = stage_wall(profile, render_stage);
+      const auto wall0 = std::chrono::steady_clock::now();
       action = policy.act(obs);
+      if (profile != nullptr) {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        profile->add("policy", process_cpu_seconds() - cpu0 - (stage_cpu(profile, render_stage) - render_cpu0),
+                     wall - (stage_wall(profile, render_stage) - render_wall0));
+      }
     }
     ++tick;
     if (render && m.scene_camera >= 0) {

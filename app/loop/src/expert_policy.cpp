@@ -11,6 +11,7 @@
 
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
+#include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -255,6 +256,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         static_cast<std::size_t>(ep.scene) < obs.images.size() && !obs.images[ep.scene].empty()) {
       const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
       std::vector<perception::TagDetection> scene_tags;
+      need_search_windows(obs, static_cast<std::size_t>(ep.scene), *ep.scene_detector);
       {
         ScopedStage stage(obs.profile, "policy/tag detection scene");
         scene_tags = ep.scene_detector->detect(to_grey(obs.images[ep.scene]));
@@ -359,6 +361,7 @@ Action ExpertPolicy::act(const Observation& obs) {
     const bool wrist_seen =
         static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
     if (wrist_seen) {
+      need_search_windows(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector);
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
       tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
     }

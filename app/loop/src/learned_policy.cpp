@@ -15,6 +15,7 @@
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -212,6 +213,7 @@ void LearnedPolicy::look(const Observation& obs) {
   ++scene_frames_;
   std::vector<std::size_t> seen;
   std::vector<perception::TagDetection> detections;
+  need_search_windows(obs, static_cast<std::size_t>(ep.scene), *ep.scene_detector);
   {
     ScopedStage stage(obs.profile, "policy/tag detection scene");
     detections = ep.scene_detector->detect(to_grey(frame));
@@ -287,6 +289,7 @@ void LearnedPolicy::look(const Observation& obs) {
     }
     if (roi.area() <= 0) return;
     which.push_back({k, target, framed_by});
+    obs.need(static_cast<std::size_t>(ep.scene), model_->net.crop_source(size, roi));
     crops.push_back(model_->net.crop(frame, roi));
   };
   for (std::size_t k : seen) {
@@ -494,6 +497,7 @@ Action LearnedPolicy::act(const Observation& obs) {
     std::vector<perception::TagDetection> tags;
     const bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
     if (wrist_seen) {
+      need_search_windows(obs, wrist, *ep.wrist_detector);
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
       tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
     }

@@ -7,6 +7,7 @@
 /// frame, at the cost of the window's area instead of the image's.
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include <visp3/core/vpImage.h>
@@ -48,6 +49,11 @@ class RegionTagDetector {
   /// The tags of the configured families in `image`, sorted as TagDetector sorts them.
   /// @throws std::invalid_argument if the image is empty.
   std::vector<TagDetection> detect(const vpImage<unsigned char>& image);
+
+  /// The windows the next detect() of a `width` x `height` image will search; nullopt when it
+  /// will search the whole frame. A reader that renders or fetches only what is searched
+  /// asks here first.
+  std::optional<std::vector<vpRect>> next_windows(unsigned width, unsigned height) const;
 
   /// Forgets every tag: the next call searches the full frame.
   void reset();

@@ -29,6 +29,9 @@ class PolicyModel {
   /// The model's input for an object at `roi_px` in `frame_bgr`: the square crop with the
   /// model's margin, resized to its input size (crop_to_input()).
   cv::Mat crop(const cv::Mat& frame_bgr, const cv::Rect& roi_px) const;
+  /// The pixels of a `frame_size` frame that crop() reads for `roi_px`: its square region
+  /// inside the frame, or the nearest pixel when the region lies wholly outside.
+  cv::Rect crop_source(const cv::Size& frame_size, const cv::Rect& roi_px) const;
 
   /// Per-head probabilities for `crops` (BGR or grey 8-bit; converted to the model's
   /// channels and resized to its input size where they differ; callers warn once when the

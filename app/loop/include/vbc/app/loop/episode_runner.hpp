@@ -21,6 +21,7 @@
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/stage_profile.hpp"
 #include "vbc/sim/arm_interface.hpp"
+#include "vbc/sim/frame_on_demand.hpp"
 
 namespace vbc::app {
 
@@ -50,6 +51,9 @@ struct Observation {
   /// an empty Mat for a camera not rendered this tick (Policy::wants_image). cameras[i] gives
   /// their intrinsics and pose.
   std::vector<cv::Mat> images;
+  /// For a policy that renders_on_demand(): frames[i] is the frame images[i] shows, which is
+  /// black until the parts read are asked for (need()); null where images[i] is whole.
+  std::vector<sim::FrameOnDemand*> frames;
   const std::vector<ScenarioCamera>* cameras = nullptr;
   std::vector<vpHomogeneousMatrix> w_M_c;  ///< pose of each camera now (wrist ones move)
   /// The gripper TCP (between the pads) in the flange frame: the tool's calibration, constant,
@@ -58,6 +62,12 @@ struct Observation {
   const GroundTruth* truth = nullptr;      ///< null unless the policy uses ground truth
   /// Where the policy times its stages (ScopedStage, names "policy/<stage>"); null: not profiled.
   StageProfile* profile = nullptr;
+
+  /// Makes `region` of camera `camera`'s image real before it is read (timed as "render
+  /// <camera>"); nothing to do where the image is whole.
+  void need(std::size_t camera, const cv::Rect& region) const;
+  /// Makes the whole image of camera `camera` real.
+  void need_all(std::size_t camera) const;
 };
 
 /// A policy's output at one tick.
@@ -88,6 +98,9 @@ class Policy {
     (void)tick;
     return uses_images();
   }
+  /// Whether the policy asks for the parts of each image it reads (Observation::need()):
+  /// the runner then renders only those, on demand. Default: false, whole images.
+  virtual bool renders_on_demand() const { return false; }
   /// What the policy bases its decisions on, for the report, e.g. {"scene camera", "wrist
   /// camera", "ground truth: phase and class"}. Default: from uses_images() and
   /// uses_ground_truth().

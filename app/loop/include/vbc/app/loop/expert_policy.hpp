@@ -90,6 +90,8 @@ class ExpertPolicy : public Policy {
   }
   /// The wrist camera every tick, the scene camera every scene_every ticks.
   bool wants_image(std::size_t camera, long tick) const override;
+  /// It reads only its tag search windows: those are rendered, not the whole frames.
+  bool renders_on_demand() const override { return true; }
   /// @throws std::invalid_argument for an invalid config, a scenario without a wrist camera,
   /// an object no bin accepts or an unknown tag family.
   void reset(const Scenario& scenario, std::uint64_t seed) override;

@@ -76,6 +76,8 @@ class LearnedPolicy : public Policy {
   std::vector<std::string> uses() const override;
   /// The wrist camera every tick, the scene camera every scene_every ticks.
   bool wants_image(std::size_t camera, long tick) const override;
+  /// It reads its tag search windows and its CNN crops: only those are rendered.
+  bool renders_on_demand() const override { return true; }
   /// @throws std::invalid_argument when the model's classes do not fit the scenario
   /// (match_classes), or the scenario lacks a scene or a wrist camera.
   void reset(const Scenario& scenario, std::uint64_t seed) override;
