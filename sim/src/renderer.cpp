@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #define EGL_EGLEXT_PROTOTYPES
 #include <EGL/egl.h>
@@ -321,9 +322,14 @@ struct Renderer::Impl {
   std::map<std::string, GLuint> textures;
   std::map<std::string, MeshBuffers> meshes;
   // Framebuffers: multisampled draw target and single-sample resolve target.
-  unsigned fb_w = 0, fb_h = 0;
-  int fb_samples = 0;
-  GLuint ms_fbo = 0, ms_color = 0, ms_depth = 0, fbo = 0, color = 0, depth_rb = 0;
+  // The framebuffers of the image size being drawn (fbo: single-sampled, read back; ms_fbo:
+  // the multisampled draw target), and those of every size drawn so far: the cameras of a
+  // scenario alternate, and re-allocating at each switch cost more than the memory.
+  struct Framebuffers {
+    GLuint ms_fbo = 0, ms_color = 0, ms_depth = 0, fbo = 0, color = 0, depth_rb = 0;
+  };
+  std::map<std::tuple<unsigned, unsigned, int>, Framebuffers> framebuffers;  // (w, h, samples)
+  GLuint ms_fbo = 0, fbo = 0;
 
   void open_display();
   void make_current() const {
@@ -407,43 +413,48 @@ void Renderer::Impl::open_display() {
 }
 
 void Renderer::Impl::free_framebuffer() {
-  if (!fbo) return;
-  glDeleteFramebuffers(1, &fbo);
-  glDeleteRenderbuffers(1, &color);
-  glDeleteRenderbuffers(1, &depth_rb);
-  if (ms_fbo) {
-    glDeleteFramebuffers(1, &ms_fbo);
-    glDeleteRenderbuffers(1, &ms_color);
-    glDeleteRenderbuffers(1, &ms_depth);
+  for (auto& [key, f] : framebuffers) {
+    glDeleteFramebuffers(1, &f.fbo);
+    glDeleteRenderbuffers(1, &f.color);
+    glDeleteRenderbuffers(1, &f.depth_rb);
+    if (f.ms_fbo) {
+      glDeleteFramebuffers(1, &f.ms_fbo);
+      glDeleteRenderbuffers(1, &f.ms_color);
+      glDeleteRenderbuffers(1, &f.ms_depth);
+    }
   }
-  fbo = ms_fbo = color = depth_rb = ms_color = ms_depth = 0;
+  framebuffers.clear();
+  fbo = ms_fbo = 0;
 }
 
 void Renderer::Impl::ensure_framebuffer(unsigned w, unsigned h) {
-  if (fbo && fb_w == w && fb_h == h && fb_samples == config.samples) return;
-  free_framebuffer();
-  const auto make = [&](GLuint& fb, GLuint& c, GLuint& d, int samples) {
-    glGenFramebuffers(1, &fb);
-    glBindFramebuffer(GL_FRAMEBUFFER, fb);
-    glGenRenderbuffers(1, &c);
-    glBindRenderbuffer(GL_RENDERBUFFER, c);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, GLsizei(w), GLsizei(h));
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, c);
-    glGenRenderbuffers(1, &d);
-    glBindRenderbuffer(GL_RENDERBUFFER, d);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, GLsizei(w),
-                                     GLsizei(h));
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, d);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-      throw std::runtime_error("Renderer: framebuffer incomplete (" + std::to_string(w) + "x" +
-                               std::to_string(h) + ", " + std::to_string(samples) + " samples)");
-    }
-  };
-  make(fbo, color, depth_rb, 0);
-  if (config.samples > 1) make(ms_fbo, ms_color, ms_depth, config.samples);
-  fb_w = w;
-  fb_h = h;
-  fb_samples = config.samples;
+  const auto key = std::make_tuple(w, h, config.samples);
+  auto it = framebuffers.find(key);
+  if (it == framebuffers.end()) {
+    const auto make = [&](GLuint& fb, GLuint& c, GLuint& d, int samples) {
+      glGenFramebuffers(1, &fb);
+      glBindFramebuffer(GL_FRAMEBUFFER, fb);
+      glGenRenderbuffers(1, &c);
+      glBindRenderbuffer(GL_RENDERBUFFER, c);
+      glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, GLsizei(w), GLsizei(h));
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, c);
+      glGenRenderbuffers(1, &d);
+      glBindRenderbuffer(GL_RENDERBUFFER, d);
+      glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, GLsizei(w),
+                                       GLsizei(h));
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, d);
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        throw std::runtime_error("Renderer: framebuffer incomplete (" + std::to_string(w) + "x" +
+                                 std::to_string(h) + ", " + std::to_string(samples) + " samples)");
+      }
+    };
+    Framebuffers f;
+    make(f.fbo, f.color, f.depth_rb, 0);
+    if (config.samples > 1) make(f.ms_fbo, f.ms_color, f.ms_depth, config.samples);
+    it = framebuffers.emplace(key, f).first;
+  }
+  fbo = it->second.fbo;
+  ms_fbo = it->second.ms_fbo;
 }
 
 GLuint Renderer::Impl::texture(const Visual& v) {

@@ -125,6 +125,32 @@ TEST(Renderer, ANewEpisodeDrawsItsOwnTextures) {
   EXPECT_LT(second[2], 50);
 }
 
+// Cameras of different sizes alternate every tick; each size keeps its own framebuffers.
+TEST(Renderer, AlternatingImageSizesDrawEachAsAlone) {
+  auto r = make_renderer();
+  auto alone = make_renderer();
+  REQUIRE_RENDERER(r);
+  Visual box;
+  box.kind = Visual::Kind::kBox;
+  box.a = box.b = box.c = 0.05;
+  box.color = {0.9, 0.3, 0.2};
+  box.w_M_v = vpHomogeneousMatrix(0, 0, 0, 0.3, 0.2, 0.1);
+  CameraView big, small;
+  big.cam.initPersProjWithoutDistortion(500, 500, 319.5, 239.5);
+  big.w_M_c = look_at({0.5, 0.2, 0.4}, {0, 0, 0});
+  small.width = 320;
+  small.height = 240;
+  small.cam.initPersProjWithoutDistortion(250, 250, 159.5, 119.5);
+  small.w_M_c = look_at({-0.3, 0.3, 0.5}, {0, 0, 0});
+  const cv::Mat big_alone = alone->render({box}, big);
+  const cv::Mat small_alone = alone->render({box}, small);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(cv::norm(r->render({box}, big), big_alone, cv::NORM_INF), 0.0) << k;
+    EXPECT_EQ(cv::norm(r->render({box}, small), small_alone, cv::NORM_INF), 0.0) << k;
+  }
+  EXPECT_GT(cv::norm(big_alone, cv::NORM_L1), 0.0);
+}
+
 TEST(Renderer, NoiseIsSeededAndBadInputThrows) {
   RenderConfig rc;
   rc.noise_sigma = 5;
