@@ -235,6 +235,10 @@ double PickPlaceSkill::gripper_for(Phase p) const {
 
 void PickPlaceSkill::reset() noexcept { phase_.reset(); }
 
+void PickPlaceSkill::continue_from(const vpColVector& qdot) noexcept {
+  if (qdot.size() > 0 && finite(qdot)) qdot_prev_ = qdot;
+}
+
 void PickPlaceSkill::enter(Phase phase, const SkillObservation& obs) {
   phase_ = phase;
   ticks_ = 0;

@@ -274,6 +274,7 @@ struct World::Impl {
   double max_opening = 0.08;
   double gripper_cmd = 0.08;
   int grasped = -1;
+  int slipped = -1;  // the object a slip let go: not grasped again before the gripper opens
   std::vector<char> asleep;
   std::vector<double> rest_since;
   double reach = 0;
@@ -725,6 +726,10 @@ void World::Impl::update_grasp() {
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const Transform T_X_O = ~G_X_T * matter.getMobilizedBody(objects[i].body).getBodyTransform(s);
     const double w = width_across(config.objects[i], T_X_O.R());
+    if (int(i) == slipped) {
+      if (gripper_cmd <= w + config.grasp.release_margin) continue;
+      slipped = -1;  // opened: it may be grasped again
+    }
     if (gripper_cmd < w && within_grasp(config.objects[i], T_X_O, config.grasp) &&
         opening <= w + config.grasp.close_tolerance) {
       enable_grasp(int(i));
@@ -770,6 +775,13 @@ void World::Impl::release_grasp() {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+void World::slip_grasp() {
+  Impl& w = *impl_;
+  if (w.grasped < 0) return;
+  w.slipped = w.grasped;
+  w.release_grasp();
+}
 
 World::World(SimConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 World::~World() = default;

@@ -336,6 +336,30 @@ TEST(PickPlaceSkill, TransportYawKeepsTheBinTagClearOfTheHeldObject) {
   EXPECT_FALSE(clear_of_pen(skill.transport_yaw()));  // the best view alone lands on the pen
 }
 
+// A homing move sent the last command: the skill takes over from it within its acceleration
+// limit (from its own stale command it jumped by up to 2 % more than the limit allows).
+TEST(PickPlaceSkill, TakesOverFromAnotherControllersCommandWithinTheAccelerationLimit) {
+  Cell cell = standard_cell();
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillCommand first = skill.tick(cell.observe(), Phase::kApproach);  // from rest
+  const double step = skill.config().servo.max_joint_acceleration * kPeriod;
+  EXPECT_LE(max_abs(first.qdot), step * (1 + 1e-9));
+  // Another controller moved the arm meanwhile at these speeds.
+  vpColVector homing(6, 0.0);
+  homing[0] = 0.3;
+  homing[4] = -0.2;
+  skill.reset();
+  skill.continue_from(homing);
+  const SkillCommand next = skill.tick(cell.observe(), Phase::kApproach);
+  EXPECT_LE(max_abs(next.qdot - homing), step * (1 + 1e-9));
+  // A non-finite command in force is ignored.
+  vpColVector bad(6, 0.0);
+  bad[2] = std::nan("");
+  skill.continue_from(bad);
+  const SkillCommand after = skill.tick(cell.observe(), Phase::kApproach);
+  EXPECT_LE(max_abs(after.qdot - next.qdot), step * (1 + 1e-9));
+}
+
 TEST(PickPlaceSkill, RejectsABadTask) {
   PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
   SkillTask task;

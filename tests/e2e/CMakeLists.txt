@@ -18,3 +18,5 @@ vbc_add_gtest(e2e sim_parallel LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS
 add_dependencies(test_e2e_sim_parallel vbc)
 vbc_add_gtest(e2e dataset LIBS vbc::policy nlohmann_json::nlohmann_json opencv_imgproc LABELS integration TIMEOUT 120)
 add_dependencies(test_e2e_dataset vbc)
+vbc_add_gtest(e2e sim_faults LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+add_dependencies(test_e2e_sim_faults vbc)

@@ -177,6 +177,38 @@ TEST(World, GraspedObjectLiftsFollowsAndSettlesInTheBin) {
   EXPECT_LT(world.object_speed(0), 1e-3);
 }
 
+// The slip fault: the held object drops out of the closed gripper, falls back to the table
+// and is not grasped again until the gripper has opened; then a new close grasps it.
+TEST(World, ASlippedGraspDropsTheObjectUntilTheGripperOpens) {
+  World world(cell());
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  const double yaw = 0.3, x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.12, yaw), 0.08, 4.0));
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z, yaw), 0.08, 3.0));
+  world.arm().command(vpColVector(6, 0.0), 0.0);
+  world.step(0.5);
+  ASSERT_EQ(world.grasped_object(), 0);
+  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.05, yaw), 0.0, 3.0));
+  ASSERT_NEAR(world.w_M_o(0)[2][3], z + 0.05, 3e-3);
+  world.slip_grasp();
+  EXPECT_EQ(world.grasped_object(), -1);
+  EXPECT_FALSE(world.arm().holding());
+  world.step(1.0);  // the gripper stays closed around where it was
+  EXPECT_EQ(world.grasped_object(), -1);
+  EXPECT_NEAR(world.w_M_o(0)[2][3], z, 2e-3);  // back on the table
+  // Open, go down again, close: grasped again.
+  ASSERT_TRUE(move_tcp(world, top_down(world.w_M_o(0)[0][3], world.w_M_o(0)[1][3], z + 0.05, yaw), 0.08, 3.0));
+  const vpHomogeneousMatrix w_M_box2 = world.w_M_o(0);
+  const double yaw2 = yaw + vpThetaUVector((w_M_box.getRotationMatrix().t() * w_M_box2.getRotationMatrix()))[2];
+  ASSERT_TRUE(move_tcp(world, top_down(w_M_box2[0][3], w_M_box2[1][3], z, yaw2), 0.08, 3.0));
+  world.arm().command(vpColVector(6, 0.0), 0.0);
+  world.step(0.5);
+  EXPECT_EQ(world.grasped_object(), 0);
+  world.slip_grasp();  // nothing held, nothing to do: no throw
+  world.slip_grasp();
+  EXPECT_EQ(world.grasped_object(), -1);
+}
+
 TEST(World, ObjectOutsideThePadsIsNotGrasped) {
   World world(cell());
   const vpHomogeneousMatrix w_M_box = world.w_M_o(0);

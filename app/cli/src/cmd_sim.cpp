@@ -39,6 +39,7 @@ struct SimOptions {
   bool profile = false;
   bool no_fallback = false;
   bool full_frame_detection = false;
+  std::string faults;  // FaultSpec::parse
 };
 
 struct MergeOptions {
@@ -84,6 +85,7 @@ int run_sim(const SimOptions& o) {
   spec.run.record_dir = o.record;
   spec.run.video = o.video;
   spec.run.profile = o.profile;
+  spec.run.faults = FaultSpec::parse(o.faults);
   spec.policy_options.no_fallback = o.no_fallback;
   spec.policy_options.full_frame_detection = o.full_frame_detection;
   spec.plots = o.plots;
@@ -160,6 +162,14 @@ void add_sim_command(CLI::App& root, CommandBody& body) {
   cmd->add_flag("--full-frame-detection", opts->full_frame_detection,
                "expert and learned policy: search each camera frame whole for tags, instead of the "
                "windows around the tags last seen with a periodic full search (slower; to compare)");
+  cmd->add_option("--faults", opts->faults,
+                  "inject faults, drawn from each episode's seed: comma-separated NAME=LEVEL of drop "
+                  "(probability a camera frame is lost), blur (motion blur length, px), noise (extra "
+                  "pixel noise sigma), occlusion (bursts per s covering one tag, occlusion_s long, "
+                  "default 1 s), latency (frames), encoder (joint noise sigma, rad), slip (grasp "
+                  "breaks, probability per s held), drift (scene camera pose drift by the time limit, "
+                  "m and rad); e.g. drop=0.1,encoder=0.002")
+      ->capture_default_str();
   cmd->add_flag("--profile", opts->profile,
                "time every stage of the loop (physics, rendering per camera, the policy's tag "
                "detection, CNN and servo, recording): a table of CPU seconds per simulated second, "

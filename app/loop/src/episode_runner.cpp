@@ -7,11 +7,13 @@
 #include <stdexcept>
 
 #include <opencv2/videoio.hpp>
+#include <visp3/core/vpMeterPixelConversion.h>
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
 #include "vbc/app/io/scene_sampling.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
 #include "vbc/app/loop/learned_policy.hpp"
+#include "vbc/app/loop/noisy_encoders.hpp"
 #include "vbc/app/loop/object_roi.hpp"
 #include "vbc/app/loop/scripted_policy.hpp"
 #include "vbc/common/atomic_file.hpp"
@@ -105,6 +107,29 @@ double stage_wall(const StageProfile* profile, const std::vector<std::string>& s
     if (it != profile->stages().end()) sum += it->second.wall_s;
   }
   return sum;
+}
+
+// Each tag's bounding box in the image of `view` (empty when behind the camera), in the
+// order of `tags`: what an occlusion burst covers.
+std::vector<cv::Rect> tag_boxes(const std::vector<sim::TagPlacement>& tags, const sim::CameraView& view) {
+  std::vector<cv::Rect> boxes;
+  const vpHomogeneousMatrix c_M_w = view.w_M_c.inverse();
+  for (const sim::TagPlacement& t : tags) {
+    const double h = t.tag.size / 2;
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    bool visible = true;
+    for (int k = 0; k < 4; ++k) {
+      const vpColVector c_p = c_M_w * t.w_M_t * vpColVector({k & 1 ? h : -h, k & 2 ? h : -h, 0.0, 1.0});
+      if (c_p[2] <= 1e-3) visible = false;
+      if (!visible) break;
+      double u = 0, v = 0;
+      vpMeterPixelConversion::convertPoint(view.cam, c_p[0] / c_p[2], c_p[1] / c_p[2], u, v);
+      u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    }
+    boxes.push_back(visible ? cv::Rect(cv::Point(int(u0), int(v0)), cv::Point(int(std::ceil(u1)), int(std::ceil(v1))))
+                            : cv::Rect());
+  }
+  return boxes;
 }
 
 policy::CameraSpec camera_spec(const ScenarioCamera& c) {
@@ -254,13 +279,18 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     writer = std::make_unique<policy::EpisodeWriter>(m.options.record_dir, info, ep, record_index);
   }
 
-  const bool on_demand = policy.renders_on_demand();
+  const bool on_demand = policy.renders_on_demand() && !m.options.faults.touches_pixels();
   std::vector<std::string> render_stage;  // "render <camera>", built once, not per tick
   for (const ScenarioCamera& c : sc.cameras) render_stage.push_back("render " + c.name);
   const double dt = 1.0 / sc.control_rate;
   const double t0 = world.time();
   Observation obs;
-  obs.arm = &world.arm();
+  // Faults: their own stream from the seed; the policy gets the arm through noisy encoders.
+  const FaultSpec& faults = m.options.faults;
+  FaultInjector injector(faults, seed, sc.cameras.size(), sc.time_limit);
+  NoisyEncoders encoders(world.arm());
+  obs.arm = faults.encoder > 0 ? static_cast<const sim::ArmInterface*>(&encoders) : &world.arm();
+  vpColVector last_qdot(unsigned(world.arm().dof()), 0.0);
   obs.cameras = &told.cameras;
   obs.e_M_tcp = truth.e_M_tcp;
   obs.profile = profile;
@@ -289,6 +319,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     }
     obs.images.assign(sc.cameras.size(), cv::Mat());
     obs.frames.assign(sc.cameras.size(), nullptr);
+    std::vector<cv::Mat> recorded_images(sc.cameras.size());  // clean frames, when faults edit pixels
     std::vector<sim::FrameOnDemand> frames(sc.cameras.size());  // this tick's, read in act()
     const bool want_video = video_open && tick % m.options.video_every == 0;
     if (render) {
@@ -298,7 +329,13 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
                               (record && int(i) == m.wrist_camera);
         if (!recorded && !policy.wants_image(i, tick)) continue;
         sim::CameraView view = scene.cameras[i].view;  // where the camera really is
-        if (scene.cameras[i].on_wrist) view.w_M_c = obs.w_M_c[i];
+        if (scene.cameras[i].on_wrist) {
+          view.w_M_c = obs.w_M_c[i];
+        } else if (int(i) == m.scene_camera) {
+          view.w_M_c = view.w_M_c * injector.drift(obs.t);
+        }
+        const bool lost = injector.drop_frame();
+        if (lost && !recorded) continue;
         ScopedStage stage(profile, render_stage[i]);
         if (on_demand && !recorded) {
           frames[i] = m.renderer->begin_frame(visuals, view);
@@ -307,8 +344,16 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         } else {
           obs.images[i] = m.renderer->render(*visuals, view);
         }
+        if (recorded) recorded_images[i] = obs.images[i];  // a recording keeps the clean frame
+        if (faults.touches_pixels()) {
+          cv::Mat seen = recorded ? obs.images[i].clone() : obs.images[i];
+          injector.degrade(seen, tag_boxes(world.tags(), view), obs.t);
+          obs.images[i] = injector.delayed(i, seen);
+        }
+        if (lost) obs.images[i] = cv::Mat();  // recorded, but not seen
       }
     }
+    if (faults.encoder > 0) encoders.set_offsets(injector.encoder_noise(world.arm().dof()));
     if (policy.uses_ground_truth()) {
       for (std::size_t i = 0; i < truth.objects.size(); ++i) truth.objects[i].w_M_o = world.w_M_o(i);
       truth.grasped = world.grasped_object();
@@ -330,9 +375,19 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
       }
     }
     ++tick;
+    // The worst command, against the arm's speed limits and as a change of speed per second.
+    if (action.qdot.size() == world.arm().dof()) {
+      const sim::JointLimits& lim = world.arm().limits();
+      for (unsigned k = 0; k < action.qdot.size(); ++k) {
+        result.max_speed_fraction = std::max(result.max_speed_fraction, std::abs(action.qdot[k]) / lim.qdot_max[k]);
+        result.max_acceleration = std::max(result.max_acceleration, std::abs(action.qdot[k] - last_qdot[k]) / dt);
+      }
+      last_qdot = action.qdot;
+    }
     if (render && m.scene_camera >= 0) {
       ScopedStage stage(profile, "recording");
-      const cv::Mat& frame = obs.images[m.scene_camera];
+      const cv::Mat& frame = recorded_images[m.scene_camera].empty() ? obs.images[m.scene_camera]
+                                                                      : recorded_images[m.scene_camera];
       if (want_video) {
         m.video.write(frame);
         m.video_frames = true;
@@ -359,7 +414,10 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
           for (unsigned k = 0; k < 6; ++k) labels.v_c[k] = v_c[k];
         }
         labels.gripper = 1.0 - std::clamp(action.gripper / world.arm().gripper_max_opening(), 0.0, 1.0);
-        writer->add_frame(frame, labels, m.wrist_camera >= 0 ? obs.images[m.wrist_camera] : cv::Mat());
+        const cv::Mat wrist_frame =
+            m.wrist_camera < 0 ? cv::Mat()
+            : recorded_images[m.wrist_camera].empty() ? obs.images[m.wrist_camera] : recorded_images[m.wrist_camera];
+        writer->add_frame(frame, labels, wrist_frame);
       }
     }
     if (action.done) {
@@ -370,6 +428,10 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
       world.arm().command(vpColVector(unsigned(world.arm().dof()), 0.0), action.gripper);
     }
     if (!step_or_stall(dt)) break;
+    if (world.grasped_object() >= 0 && injector.slip(dt)) {
+      world.slip_grasp();
+      ++result.grasps_slipped;
+    }
   }
   result.timed_out = !done && !result.stalled;
   result.duration_s = world.time() - t0;

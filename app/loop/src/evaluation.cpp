@@ -59,7 +59,7 @@ ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& 
   }
   policy->finish_run();
   runner.finish();
-  return report_meta(scenario, *policy);
+  return report_meta(scenario, *policy, spec.run.faults);
 }
 
 void write_all(int fd, const std::string& text) {

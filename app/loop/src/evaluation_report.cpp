@@ -11,12 +11,15 @@ namespace vbc::app {
 
 using nlohmann::json;
 
-ReportMeta report_meta(const Scenario& scenario, const Policy& policy) {
-  return {scenario.name, policy.name(), policy.uses(), policy.report_config()};
+ReportMeta report_meta(const Scenario& scenario, const Policy& policy, const FaultSpec& faults) {
+  return {scenario.name, policy.name(), policy.uses(), policy.report_config(),
+          faults.any() ? faults.to_json() : json(nullptr)};
 }
 
 json meta_json(const ReportMeta& m) {
-  return {{"scenario", m.scenario}, {"policy", m.policy}, {"uses", m.uses}, {"policy_config", m.policy_config}};
+  json j = {{"scenario", m.scenario}, {"policy", m.policy}, {"uses", m.uses}, {"policy_config", m.policy_config}};
+  if (!m.faults.is_null()) j["faults"] = m.faults;
+  return j;
 }
 
 ReportMeta meta_from_json(const json& j) {
@@ -25,6 +28,7 @@ ReportMeta meta_from_json(const json& j) {
   m.policy = j.at("policy").get<std::string>();
   m.uses = j.at("uses").get<std::vector<std::string>>();
   m.policy_config = j.value("policy_config", json::object());
+  if (j.contains("faults")) m.faults = j["faults"];
   return m;
 }
 
@@ -45,6 +49,8 @@ json episode_record(const EpisodeResult& r) {
             {"arm_clear", r.arm_clear},
             {"placed", placed},
             {"integrator_steps", r.integrator_steps},
+            {"command", {{"max_speed_fraction", r.max_speed_fraction}, {"max_acceleration_rad_s2", r.max_acceleration}}},
+            {"grasps_slipped", r.grasps_slipped},
             {"stalled", r.stalled},
             {"policy_stats", r.policy_stats}};
   if (r.stalled) j["stall"] = r.stall;
@@ -131,8 +137,9 @@ std::vector<GraspAlignment> grasps_from_json(const json& grasps) {
 
 json build_report(const ReportMeta& meta, std::vector<json> records, const json& timing) {
   sort_by_seed(records);
-  int successes = 0;
+  int successes = 0, slipped = 0;
   double sim_time = 0;
+  json worst = {{"max_speed_fraction", 0.0}, {"max_acceleration_rad_s2", 0.0}};
   json stats = json::object();
   for (std::size_t i = 0; i < records.size(); ++i) {
     const json& r = records[i];
@@ -142,12 +149,23 @@ json build_report(const ReportMeta& meta, std::vector<json> records, const json&
     successes += r.at("success").get<bool>() ? 1 : 0;
     sim_time += r.at("sim_time_s").get<double>();
     add_stats(stats, r.value("policy_stats", json::object()));
+    slipped += r.value("grasps_slipped", 0);
+    if (r.contains("command")) {
+      for (const char* k : {"max_speed_fraction", "max_acceleration_rad_s2"}) {
+        if (r["command"].value(k, 0.0) > worst[k].get<double>()) {
+          worst[k] = r["command"][k];
+          worst[std::string(k) + "_seed"] = r.at("seed");
+        }
+      }
+    }
   }
   const int episodes = static_cast<int>(records.size());
   json report = {{"episodes", episodes},
                  {"successes", successes},
                  {"success_rate", episodes ? double(successes) / episodes : 0.0},
-                 {"sim_time_s", sim_time}};
+                 {"sim_time_s", sim_time},
+                 {"worst_command", worst},
+                 {"grasps_slipped", slipped}};
   const json meta_fields = meta_json(meta);  // a named value: items() does not extend a temporary's life
   for (auto it = meta_fields.begin(); it != meta_fields.end(); ++it) report[it.key()] = it.value();
   for (auto it = stats.begin(); it != stats.end(); ++it) {

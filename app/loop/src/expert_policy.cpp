@@ -11,10 +11,12 @@
 
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
+#include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
+#include "vbc/control/command_limits.hpp"
 
 namespace vbc::app {
 
@@ -96,6 +98,8 @@ std::string grasp_alignment_summary(const std::vector<GraspAlignment>& grasps) {
 }
 
 struct ExpertPolicy::Episode {
+  FrameHold wrist_hold;  // a lost wrist frame: the last detections stand in for a few ticks
+  vpColVector sent;  // the joint speeds this policy commanded last
   const Scenario* scenario = nullptr;
   std::uint64_t seed = 0;
   int wrist = -1, scene = -1;  // camera indices
@@ -232,6 +236,13 @@ bool ExpertPolicy::wants_image(std::size_t camera, long tick) const {
 }
 
 Action ExpertPolicy::act(const Observation& obs) {
+  Action action = decide(obs);
+  // The command in force: where a homing move or the skill takes over, it starts from it.
+  if (ep_) ep_->sent = action.qdot;
+  return action;
+}
+
+Action ExpertPolicy::decide(const Observation& obs) {
   Action action;
   const sim::ArmInterface* arm = obs.arm;
   if (arm != nullptr) action.qdot = vpColVector(static_cast<unsigned int>(arm->dof()), 0.0);
@@ -331,7 +342,7 @@ Action ExpertPolicy::act(const Observation& obs) {
         ep.phase = Phase::kApproach;
         ep.attempts = 0;
         ep.last.reset();
-        ep.homing->start(arm->qdot());
+        ep.homing->start(ep.sent.size() == arm->dof() ? ep.sent : arm->qdot());
       }
     }
     if (ep.finished) {
@@ -358,13 +369,14 @@ Action ExpertPolicy::act(const Observation& obs) {
     const sim::ObjectConfig& o = truth.objects[t].config;
     const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[t])].config;
     std::vector<perception::TagDetection> tags;
-    const bool wrist_seen =
+    bool wrist_seen =
         static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
     if (wrist_seen) {
       need_search_windows(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector);
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
       tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
     }
+    wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
     auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
       for (const auto& [d, b_M_t] : ep.scene_tags) {
         if (same_tag(d, tag)) return b_M_t;
@@ -372,6 +384,7 @@ Action ExpertPolicy::act(const Observation& obs) {
       return std::nullopt;
     };
     ScopedStage servo_stage(obs.profile, "policy/servo");
+    if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
     const control::SkillCommand cmd =
         ep.driver->tick(wrist_seen ? &tags : nullptr, *arm,
                         held ? std::nullopt : scene_pose(o.tag), scene_pose(bin.tag), ep.phase);
@@ -401,8 +414,11 @@ Action ExpertPolicy::act(const Observation& obs) {
     }
     ep.was_holding = holding_target;
   } catch (const std::exception& e) {
-    spdlog::warn("expert: tick failed, holding still: {}", e.what());
-    action.qdot = 0;
+    spdlog::warn("expert: tick failed, braking to a stop: {}", e.what());
+    action.qdot = ep_->sent.size() == action.qdot.size() && ep_->scenario != nullptr
+                      ? control::braking_command(ep_->sent, config_.skill.servo.max_joint_acceleration,
+                                                 1.0 / ep_->scenario->control_rate)
+                      : vpColVector(action.qdot.size(), 0.0);
   }
   return action;
 }

@@ -14,12 +14,14 @@
 #include "vbc/app/io/class_bins.hpp"
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
+#include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/object_roi.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
 #include "vbc/policy/policy_model.hpp"
+#include "vbc/control/command_limits.hpp"
 
 namespace vbc::app {
 
@@ -74,6 +76,8 @@ struct Track {
 };
 
 struct LearnedPolicy::Episode {
+  FrameHold wrist_hold;  // a lost wrist frame: the last detections stand in for a few ticks
+  vpColVector sent;  // the joint speeds this policy commanded last
   const Scenario* scenario = nullptr;
   int wrist = -1, scene = -1;
   ClassBins classes;
@@ -422,7 +426,7 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
                    1.0 / ep.scenario->control_rate);
   ep.decider->start_object();
-  ep.homing->start(obs.arm->qdot());  // at once home for the first object
+  ep.homing->start(ep.sent.size() == obs.arm->dof() ? ep.sent : obs.arm->qdot());  // at once home for the first object
   ep.target = best;
   ep.last.reset();
   ep.tcp_M_tag.reset();
@@ -432,6 +436,13 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
 }
 
 Action LearnedPolicy::act(const Observation& obs) {
+  Action action = decide(obs);
+  // The command in force: where a homing move or the skill takes over, it starts from it.
+  if (ep_) ep_->sent = action.qdot;
+  return action;
+}
+
+Action LearnedPolicy::decide(const Observation& obs) {
   Action action;
   const sim::ArmInterface* arm = obs.arm;
   if (arm != nullptr) action.qdot = vpColVector(static_cast<unsigned int>(arm->dof()), 0.0);
@@ -495,13 +506,15 @@ Action LearnedPolicy::act(const Observation& obs) {
 
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
-    const bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
+    bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
     if (wrist_seen) {
       need_search_windows(obs, wrist, *ep.wrist_detector);
       ScopedStage stage(obs.profile, "policy/tag detection wrist");
       tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
     }
+    wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
     ScopedStage servo_stage(obs.profile, "policy/servo");
+    if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
     const control::SkillCommand cmd =
         ep.driver->tick(wrist_seen ? &tags : nullptr, *arm, b_M_target, b_M_bin, ep.decider->phase());
     ep.last = cmd;
@@ -517,8 +530,11 @@ Action LearnedPolicy::act(const Observation& obs) {
     }
     ep.was_holding = holding;
   } catch (const std::exception& e) {
-    spdlog::warn("learned: tick failed, holding still: {}", e.what());
-    action.qdot = 0;
+    spdlog::warn("learned: tick failed, braking to a stop: {}", e.what());
+    action.qdot = ep_->sent.size() == action.qdot.size() && ep_->scenario != nullptr
+                      ? control::braking_command(ep_->sent, config_.skill.servo.max_joint_acceleration,
+                                                 1.0 / ep_->scenario->control_rate)
+                      : vpColVector(action.qdot.size(), 0.0);
   }
   return action;
 }

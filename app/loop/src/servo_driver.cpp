@@ -79,6 +79,10 @@ void ServoDriver::start(const sim::TagConfig& object_tag, const sim::TagConfig& 
   previous_bin_.reset();
 }
 
+void ServoDriver::continue_from(const vpColVector& qdot) {
+  if (skill_) skill_->continue_from(qdot);
+}
+
 void ServoDriver::restart_phase() {
   if (skill_) skill_->reset();
 }

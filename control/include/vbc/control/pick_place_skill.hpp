@@ -141,6 +141,10 @@ class PickPlaceSkill {
 
   /// Forgets the current phase: the next tick enters its phase anew.
   void reset() noexcept;
+  /// The joint speeds in force now, when another controller (a homing move) sent the last
+  /// command: the next tick's acceleration limit starts from them, not from the skill's own
+  /// last command. Ignored when not finite.
+  void continue_from(const vpColVector& qdot) noexcept;
 
   /// Sets the geometry of the next pick-and-place (and forgets the current phase and the
   /// remembered tag sightings). Initially: grasp_height from the config, place at the bin tag.

@@ -92,6 +92,9 @@ class World {
   bool object_asleep(std::size_t i) const;
   /// Index of the object held by the grasp weld, or -1.
   int grasped_object() const;
+  /// Breaks the grasp now, as a slipping gripper would (fault injection): the object falls,
+  /// and is not grasped again until the gripper has opened wider than it.
+  void slip_grasp();
   /// Width of object i across the pads at the current relative orientation [m].
   double object_width_across_pads(std::size_t i) const;
 

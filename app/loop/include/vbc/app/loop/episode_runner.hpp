@@ -19,6 +19,7 @@
 #include <visp3/core/vpHomogeneousMatrix.h>
 
 #include "vbc/app/io/scenario_file.hpp"
+#include "vbc/app/loop/faults.hpp"
 #include "vbc/app/loop/stage_profile.hpp"
 #include "vbc/sim/arm_interface.hpp"
 #include "vbc/sim/frame_on_demand.hpp"
@@ -146,6 +147,11 @@ struct EpisodeResult {
   std::string stall;  ///< what stalled, when stalled
   std::vector<Placement> placed;
   nlohmann::json policy_stats = nlohmann::json::object();  ///< Policy::episode_stats() at the end
+  /// The most extreme command of the episode: the largest joint speed as a fraction of its
+  /// limit, and the largest change of a joint's commanded speed per second [rad/s^2].
+  double max_speed_fraction = 0;
+  double max_acceleration = 0;
+  int grasps_slipped = 0;  ///< grasps broken by the slip fault
   StageProfile profile;  ///< with RunOptions::profile: the episode's time per stage
 };
 
@@ -160,6 +166,8 @@ struct RunOptions {
   /// Time every stage of the loop (physics, each camera's rendering, the policy's stages,
   /// recording) into EpisodeResult::profile.
   bool profile = false;
+  /// Faults injected into every episode, drawn from its seed (faults.hpp); none by default.
+  FaultSpec faults;
 };
 
 /// Runs episodes of one scenario. Rendering happens only when the policy uses images or a

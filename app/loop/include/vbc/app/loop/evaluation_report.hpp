@@ -25,9 +25,10 @@ struct ReportMeta {
   std::string policy;                 ///< Policy::name()
   std::vector<std::string> uses;      ///< Policy::uses()
   nlohmann::json policy_config = nlohmann::json::object();  ///< Policy::report_config()
+  nlohmann::json faults;  ///< FaultSpec::to_json() of the injected faults; null: none
 };
 
-ReportMeta report_meta(const Scenario& scenario, const Policy& policy);
+ReportMeta report_meta(const Scenario& scenario, const Policy& policy, const FaultSpec& faults = {});
 nlohmann::json meta_json(const ReportMeta& meta);
 ReportMeta meta_from_json(const nlohmann::json& j);
 

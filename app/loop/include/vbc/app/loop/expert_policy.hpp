@@ -111,6 +111,7 @@ class ExpertPolicy : public Policy {
 
  private:
   struct Episode;
+  Action decide(const Observation& obs);  // act() less the bookkeeping of the command sent
   ExpertConfig config_;
   std::filesystem::path plot_dir_;
   std::vector<GraspAlignment> alignments_;

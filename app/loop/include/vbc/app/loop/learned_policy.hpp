@@ -93,6 +93,7 @@ class LearnedPolicy : public Policy {
 
  private:
   struct Episode;
+  Action decide(const Observation& obs);  // act() less the bookkeeping of the command sent
   void look(const Observation& obs);
   void locate_scene_camera(const Observation& obs, const std::vector<perception::TagDetection>& detections);
   vpHomogeneousMatrix bin_pose(std::size_t bin) const;

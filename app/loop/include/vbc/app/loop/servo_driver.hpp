@@ -65,6 +65,8 @@ class ServoDriver {
   bool active() const { return skill_ != nullptr; }
   /// The skill forgets its phase (a retry enters it anew).
   void restart_phase();
+  /// The command in force when another controller sent the last one (PickPlaceSkill::continue_from).
+  void continue_from(const vpColVector& qdot);
 
   /// One tick pursuing `phase`. `wrist_tags`: this frame's wrist detections, or nullptr when
   /// the wrist image was not rendered (then neither tag is visible). Never throws.

@@ -1,0 +1,78 @@
+// End-to-end test of `vbc sim --faults`: the faults are drawn from the episode seed (a rerun
+// and a parallel run give the same report), the report names them, the expert's worst
+// command stays within the arm's speed limit and the skill's acceleration limit while every
+// fault is on, and a bad spec is refused with the rule it breaks.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../support/run_command.hpp"
+#include "../support/short_scenario.hpp"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using nlohmann::json;
+using test::run_command;
+using test::vbc;
+
+constexpr const char* kAllFaults =
+    "drop=0.2,blur=3,noise=4,occlusion=0.5,latency=1,encoder=0.002,slip=1,drift=0.02";
+
+class SimFaultsCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vbc_sim_faults_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    test::write_short_sort3(dir_ / "short.yaml", 4.0);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  json sim(const std::string& name, const std::string& extra) const {
+    const fs::path out = dir_ / (name + ".json");
+    const auto r = run_command(vbc() + " sim --scenario " + (dir_ / "short.yaml").string() +
+                               " --policy expert " + extra + " --json " + out.string());
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+    return json::parse(std::ifstream(out));
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(SimFaultsCli, FaultsComeFromTheSeedAndCommandsStayWithinTheLimits) {
+  json one = sim("one", std::string("--seed 11 --episodes 2 --jobs 1 --faults ") + kAllFaults);
+  json two = sim("two", std::string("--seed 11 --episodes 2 --jobs 2 --faults ") + kAllFaults);
+  json clean = sim("clean", "--seed 11 --episodes 2 --jobs 1");
+  ASSERT_TRUE(one.contains("faults"));
+  EXPECT_DOUBLE_EQ(one["faults"]["drop"].get<double>(), 0.2);
+  EXPECT_EQ(one["faults"]["latency"].get<int>(), 1);
+  EXPECT_FALSE(clean.contains("faults"));
+  one.erase("timing");
+  two.erase("timing");
+  clean.erase("timing");
+  EXPECT_EQ(one, two) << "the same seeds must give the same faults and the same report";
+  EXPECT_NE(one["episodes_detail"], clean["episodes_detail"]) << "the faults changed nothing";
+  // The bundled arm's speed limits and the skill's 4 rad/s^2 (control::ServoConfig).
+  EXPECT_LE(one["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
+  EXPECT_LE(one["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
+  EXPECT_GT(one["worst_command"]["max_acceleration_rad_s2"].get<double>(), 0.0);
+}
+
+TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {
+  const auto r = run_command(vbc() + " sim --scenario " + (dir_ / "short.yaml").string() +
+                             " --policy expert --faults drop=1.5");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("--faults drop = 1.5. Violated constraint: a probability, 0 to 1"));
+}
+
+}  // namespace
+}  // namespace vbc
