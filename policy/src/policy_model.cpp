@@ -1,7 +1,5 @@
 #include "vbc/policy/policy_model.hpp"
 
-#include <algorithm>
-
 #include <stdexcept>
 
 #include <opencv2/dnn.hpp>
@@ -49,11 +47,7 @@ cv::Mat PolicyModel::crop(const cv::Mat& frame, const cv::Rect& roi) const {
 }
 
 cv::Rect PolicyModel::crop_source(const cv::Size& frame_size, const cv::Rect& roi) const {
-  const cv::Rect region = crop_region(roi, impl_->info.roi_margin, frame_size);
-  const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), frame_size);
-  if (inside.area() > 0 || frame_size.area() == 0) return inside;
-  // crop_to_input then replicates the nearest pixel.
-  return cv::Rect(std::clamp(region.x, 0, frame_size.width - 1), std::clamp(region.y, 0, frame_size.height - 1), 1, 1);
+  return vbc::policy::crop_source(roi, impl_->info.roi_margin, frame_size);
 }
 
 std::vector<cv::Mat> PolicyModel::predict(const std::vector<cv::Mat>& crops) {

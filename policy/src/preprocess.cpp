@@ -41,26 +41,32 @@ cv::Mat convert_channels(const cv::Mat& image, int channels) {
 
 }  // namespace
 
+cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size) {
+  const cv::Rect region = crop_region(roi, margin, image_size);
+  const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), image_size);
+  if (inside.area() > 0 || image_size.area() == 0) return inside;
+  // Wholly outside: the nearest pixel, replicated by crop_to_input.
+  return cv::Rect(std::clamp(region.x, 0, image_size.width - 1), std::clamp(region.y, 0, image_size.height - 1), 1, 1);
+}
+
 cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, int size, int channels) {
   if (image.empty()) throw std::invalid_argument("crop_to_input: empty image");
   if (image.depth() != CV_8U) throw std::invalid_argument("crop_to_input: the image must be 8-bit");
   if (channels != 1 && channels != 3) throw std::invalid_argument("crop_to_input: channels must be 1 or 3");
   const cv::Mat bgr = convert_channels(image, channels);
   const cv::Rect region = crop_region(roi, margin, bgr.size());
-  const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), bgr.size());
+  const cv::Rect source = crop_source(roi, margin, bgr.size());
   cv::Mat crop;
-  if (inside == region) {
+  if (source == region) {
     crop = bgr(region);
-  } else if (inside.area() == 0) {
+  } else if ((region & source).empty()) {
     // The ROI lies wholly outside the image: nothing to see; a replicated-border crop of the
     // nearest pixel keeps the output defined.
-    const int x = std::clamp(region.x, 0, bgr.cols - 1), y = std::clamp(region.y, 0, bgr.rows - 1);
-    cv::copyMakeBorder(bgr(cv::Rect(x, y, 1, 1)), crop, 0, region.height - 1, 0, region.width - 1,
-                       cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(bgr(source), crop, 0, region.height - 1, 0, region.width - 1, cv::BORDER_REPLICATE);
   } else {
-    cv::copyMakeBorder(bgr(inside), crop, inside.y - region.y,
-                       region.br().y - inside.br().y, inside.x - region.x,
-                       region.br().x - inside.br().x, cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(bgr(source), crop, source.y - region.y,
+                       region.br().y - source.br().y, source.x - region.x,
+                       region.br().x - source.br().x, cv::BORDER_REPLICATE);
   }
   if (crop.cols == size && crop.rows == size) return crop.clone();
   cv::Mat out;

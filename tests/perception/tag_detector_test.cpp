@@ -148,39 +148,35 @@ TEST_F(RegressionImage, PosesMatchTheGroundTruthWithin2mmAnd5mrad) {
   }
 }
 
+// The same tags, in the same order, each corner within `max_px` of the expected one.
+void expect_same_tags(const std::vector<TagDetection>& got, const std::vector<TagDetection>& expected,
+                      double max_px) {
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].id, expected[k].id);
+    for (std::size_t c = 0; c < 4; ++c) {
+      EXPECT_LT(vpImagePoint::distance(got[k].corners[c], expected[k].corners[c]), max_px) << "tag " << k;
+    }
+  }
+}
+
 TEST_F(RegressionImage, DecimationAndThreadsKeepEveryTag) {
   TagDetector reference;
-  const auto expected = reference.detect(image_);
   TagDetectorConfig c;
   c.quad_decimate = 2.0;
   c.threads = 2;
   TagDetector fast(c);
-  const auto got = fast.detect(image_);
-  ASSERT_EQ(got.size(), expected.size());
-  for (std::size_t k = 0; k < got.size(); ++k) {
-    EXPECT_EQ(got[k].id, expected[k].id);
-    // Edge refinement on the full image keeps the corners close to the undecimated ones.
-    for (std::size_t c2 = 0; c2 < 4; ++c2) {
-      EXPECT_LT(vpImagePoint::distance(got[k].corners[c2], expected[k].corners[c2]), 0.5);
-    }
-  }
+  // Edge refinement on the full image keeps the corners close to the undecimated ones.
+  expect_same_tags(fast.detect(image_), reference.detect(image_), 0.5);
 }
 
 TEST_F(RegressionImage, ARaisedContrastFloorKeepsEveryTagAtItsCorners) {
   // The printed tags of a real photograph have far more contrast than 20 grey levels.
   TagDetector reference;
-  const auto expected = reference.detect(image_);
   TagDetectorConfig c;
   c.min_white_black_diff = 20;
   TagDetector raised(c);
-  const auto got = raised.detect(image_);
-  ASSERT_EQ(got.size(), expected.size());
-  for (std::size_t k = 0; k < got.size(); ++k) {
-    EXPECT_EQ(got[k].id, expected[k].id);
-    for (std::size_t c2 = 0; c2 < 4; ++c2) {
-      EXPECT_LT(vpImagePoint::distance(got[k].corners[c2], expected[k].corners[c2]), 0.05);
-    }
-  }
+  expect_same_tags(raised.detect(image_), reference.detect(image_), 0.05);
 }
 
 TEST_F(RegressionImage, OtherFamiliesFindNothing) {
@@ -368,14 +364,9 @@ TEST(SyntheticRenders, ARaisedContrastFloorKeepsTheCornersOfNoisyRenders) {
       image.bitmap[p] = static_cast<unsigned char>(std::clamp(image.bitmap[p] + noise(rng), 0.0, 255.0));
     }
     const auto expected = default_floor.detect(image);
-    const auto got = raised.detect(image);
     ASSERT_EQ(expected.size(), 1u) << "pose " << k;
-    ASSERT_EQ(got.size(), 1u) << "pose " << k;
-    EXPECT_EQ(got[0].id, expected[0].id);
-    for (std::size_t c2 = 0; c2 < 4; ++c2) {
-      EXPECT_LT(vpImagePoint::distance(got[0].corners[c2], expected[0].corners[c2]), 0.05)
-          << "pose " << k << " corner " << c2;
-    }
+    SCOPED_TRACE("pose " + std::to_string(k));
+    expect_same_tags(raised.detect(image), expected, 0.05);
   }
 }
 

@@ -140,12 +140,19 @@ TEST(World, AWakeDistanceWakesTheObjectUnderTheGripper) {
   EXPECT_TRUE(world.object_asleep(3));
 }
 
+// Above the cell's box (object 0, yaw 0.3), then down around it with the gripper open.
+bool reach_box(World& world) {
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  const double x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
+  return move_tcp(world, top_down(x, y, z + 0.12, 0.3), 0.08, 4.0) &&
+         move_tcp(world, top_down(x, y, z, 0.3), 0.08, 3.0);
+}
+
 TEST(World, GraspedObjectLiftsFollowsAndSettlesInTheBin) {
   World world(cell());
   const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
   const double yaw = 0.3, x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
-  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.12, yaw), 0.08, 4.0));
-  ASSERT_TRUE(move_tcp(world, top_down(x, y, z, yaw), 0.08, 3.0));
+  ASSERT_TRUE(reach_box(world));
   EXPECT_EQ(world.grasped_object(), -1);
   world.arm().command(vpColVector(6, 0.0), 0.0);
   world.step(0.5);
@@ -183,8 +190,7 @@ TEST(World, ASlippedGraspDropsTheObjectUntilTheGripperOpens) {
   World world(cell());
   const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
   const double yaw = 0.3, x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
-  ASSERT_TRUE(move_tcp(world, top_down(x, y, z + 0.12, yaw), 0.08, 4.0));
-  ASSERT_TRUE(move_tcp(world, top_down(x, y, z, yaw), 0.08, 3.0));
+  ASSERT_TRUE(reach_box(world));
   world.arm().command(vpColVector(6, 0.0), 0.0);
   world.step(0.5);
   ASSERT_EQ(world.grasped_object(), 0);

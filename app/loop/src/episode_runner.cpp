@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include <opencv2/videoio.hpp>
-#include <visp3/core/vpMeterPixelConversion.h>
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
 #include "vbc/app/io/scene_sampling.hpp"
@@ -88,46 +87,26 @@ const char* physics_state_stage(const sim::World& world) {
   return "physics/objects asleep";
 }
 
-// CPU and wall seconds the profile holds for these stages so far (0 without a profile).
-double stage_cpu(const StageProfile* profile, const std::vector<std::string>& stages) {
-  double sum = 0;
+// What the profile holds for these stages so far, summed (zero without a profile).
+StageProfile::Totals stage_totals(const StageProfile* profile, const std::vector<std::string>& stages) {
+  StageProfile::Totals sum;
   if (profile == nullptr) return sum;
   for (const std::string& s : stages) {
     const auto it = profile->stages().find(s);
-    if (it != profile->stages().end()) sum += it->second.cpu_s;
+    if (it == profile->stages().end()) continue;
+    sum.cpu_s += it->second.cpu_s;
+    sum.wall_s += it->second.wall_s;
   }
   return sum;
 }
 
-double stage_wall(const StageProfile* profile, const std::vector<std::string>& stages) {
-  double sum = 0;
-  if (profile == nullptr) return sum;
-  for (const std::string& s : stages) {
-    const auto it = profile->stages().find(s);
-    if (it != profile->stages().end()) sum += it->second.wall_s;
-  }
-  return sum;
-}
-
-// Each tag's bounding box in the image of `view` (empty when behind the camera), in the
-// order of `tags`: what an occlusion burst covers.
+// Each tag's box in the image of `view` (empty when not in view), in the order of `tags`: what
+// an occlusion burst covers.
 std::vector<cv::Rect> tag_boxes(const std::vector<sim::TagPlacement>& tags, const sim::CameraView& view) {
   std::vector<cv::Rect> boxes;
   const vpHomogeneousMatrix c_M_w = view.w_M_c.inverse();
   for (const sim::TagPlacement& t : tags) {
-    const double h = t.tag.size / 2;
-    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-    bool visible = true;
-    for (int k = 0; k < 4; ++k) {
-      const vpColVector c_p = c_M_w * t.w_M_t * vpColVector({k & 1 ? h : -h, k & 2 ? h : -h, 0.0, 1.0});
-      if (c_p[2] <= 1e-3) visible = false;
-      if (!visible) break;
-      double u = 0, v = 0;
-      vpMeterPixelConversion::convertPoint(view.cam, c_p[0] / c_p[2], c_p[1] / c_p[2], u, v);
-      u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
-    }
-    boxes.push_back(visible ? cv::Rect(cv::Point(int(u0), int(v0)), cv::Point(int(std::ceil(u1)), int(std::ceil(v1))))
-                            : cv::Rect());
+    boxes.push_back(project_tag_box(c_M_w * t.w_M_t, t.tag.size, view.cam, cv::Size(int(view.width), int(view.height))));
   }
   return boxes;
 }
@@ -319,11 +298,12 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     }
     obs.images.assign(sc.cameras.size(), cv::Mat());
     obs.frames.assign(sc.cameras.size(), nullptr);
-    std::vector<cv::Mat> recorded_images(sc.cameras.size());  // clean frames, when faults edit pixels
+    std::vector<cv::Mat> recorded_images(sc.cameras.size());  // the clean frames of recorded cameras
     std::vector<sim::FrameOnDemand> frames(sc.cameras.size());  // this tick's, read in act()
     const bool want_video = video_open && tick % m.options.video_every == 0;
     if (render) {
       const auto visuals = std::make_shared<const std::vector<sim::Visual>>(world.visuals());
+      const std::vector<sim::TagPlacement> tags = faults.occlusion > 0 ? world.tags() : std::vector<sim::TagPlacement>{};
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
         const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
                               (record && int(i) == m.wrist_camera);
@@ -347,7 +327,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
         if (recorded) recorded_images[i] = obs.images[i];  // a recording keeps the clean frame
         if (faults.touches_pixels()) {
           cv::Mat seen = recorded ? obs.images[i].clone() : obs.images[i];
-          injector.degrade(seen, tag_boxes(world.tags(), view), obs.t);
+          injector.degrade(seen, tag_boxes(tags, view), obs.t);
           obs.images[i] = injector.delayed(i, seen);
         }
         if (lost) obs.images[i] = cv::Mat();  // recorded, but not seen
@@ -364,14 +344,15 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     Action action;
     {
       // The policy's time, less what it spent rendering on demand (in "render <camera>").
-      const double render_cpu0 = stage_cpu(profile, render_stage), cpu0 = process_cpu_seconds();
-      const double render_wall0 = stage_wall(profile, render_stage);
+      const StageProfile::Totals render0 = stage_totals(profile, render_stage);
+      const double cpu0 = profile != nullptr ? process_cpu_seconds() : 0.0;
       const auto wall0 = std::chrono::steady_clock::now();
       action = policy.act(obs);
       if (profile != nullptr) {
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        profile->add("policy", process_cpu_seconds() - cpu0 - (stage_cpu(profile, render_stage) - render_cpu0),
-                     wall - (stage_wall(profile, render_stage) - render_wall0));
+        const StageProfile::Totals render1 = stage_totals(profile, render_stage);
+        profile->add("policy", process_cpu_seconds() - cpu0 - (render1.cpu_s - render0.cpu_s),
+                     wall - (render1.wall_s - render0.wall_s));
       }
     }
     ++tick;
@@ -386,8 +367,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     }
     if (render && m.scene_camera >= 0) {
       ScopedStage stage(profile, "recording");
-      const cv::Mat& frame = recorded_images[m.scene_camera].empty() ? obs.images[m.scene_camera]
-                                                                      : recorded_images[m.scene_camera];
+      const cv::Mat& frame = recorded_images[m.scene_camera];  // empty unless recorded this tick
       if (want_video) {
         m.video.write(frame);
         m.video_frames = true;
@@ -414,10 +394,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
           for (unsigned k = 0; k < 6; ++k) labels.v_c[k] = v_c[k];
         }
         labels.gripper = 1.0 - std::clamp(action.gripper / world.arm().gripper_max_opening(), 0.0, 1.0);
-        const cv::Mat wrist_frame =
-            m.wrist_camera < 0 ? cv::Mat()
-            : recorded_images[m.wrist_camera].empty() ? obs.images[m.wrist_camera] : recorded_images[m.wrist_camera];
-        writer->add_frame(frame, labels, wrist_frame);
+        writer->add_frame(frame, labels, m.wrist_camera >= 0 ? recorded_images[m.wrist_camera] : cv::Mat());
       }
     }
     if (action.done) {

@@ -10,13 +10,13 @@
 #include <visp3/core/vpImageConvert.h>
 
 #include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/command_in_force.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
-#include "vbc/control/command_limits.hpp"
 
 namespace vbc::app {
 
@@ -342,7 +342,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.phase = Phase::kApproach;
         ep.attempts = 0;
         ep.last.reset();
-        ep.homing->start(ep.sent.size() == arm->dof() ? ep.sent : arm->qdot());
+        ep.homing->start(command_in_force(ep.sent, arm->qdot()));
       }
     }
     if (ep.finished) {
@@ -415,10 +415,8 @@ Action ExpertPolicy::decide(const Observation& obs) {
     ep.was_holding = holding_target;
   } catch (const std::exception& e) {
     spdlog::warn("expert: tick failed, braking to a stop: {}", e.what());
-    action.qdot = ep_->sent.size() == action.qdot.size() && ep_->scenario != nullptr
-                      ? control::braking_command(ep_->sent, config_.skill.servo.max_joint_acceleration,
-                                                 1.0 / ep_->scenario->control_rate)
-                      : vpColVector(action.qdot.size(), 0.0);
+    action.qdot = braking_stop(ep_->sent, action.qdot.size(), config_.skill.servo.max_joint_acceleration,
+                               1.0 / ep_->scenario->control_rate);
   }
   return action;
 }

@@ -13,6 +13,7 @@
 
 #include "vbc/app/io/class_bins.hpp"
 #include "vbc/app/io/frame_source.hpp"
+#include "vbc/app/loop/command_in_force.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/object_roi.hpp"
@@ -21,7 +22,6 @@
 #include "vbc/perception/tag_family.hpp"
 #include "vbc/perception/tag_pose.hpp"
 #include "vbc/policy/policy_model.hpp"
-#include "vbc/control/command_limits.hpp"
 
 namespace vbc::app {
 
@@ -426,7 +426,7 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
                    1.0 / ep.scenario->control_rate);
   ep.decider->start_object();
-  ep.homing->start(ep.sent.size() == obs.arm->dof() ? ep.sent : obs.arm->qdot());  // at once home for the first object
+  ep.homing->start(command_in_force(ep.sent, obs.arm->qdot()));  // at once home for the first object
   ep.target = best;
   ep.last.reset();
   ep.tcp_M_tag.reset();
@@ -531,10 +531,8 @@ Action LearnedPolicy::decide(const Observation& obs) {
     ep.was_holding = holding;
   } catch (const std::exception& e) {
     spdlog::warn("learned: tick failed, braking to a stop: {}", e.what());
-    action.qdot = ep_->sent.size() == action.qdot.size() && ep_->scenario != nullptr
-                      ? control::braking_command(ep_->sent, config_.skill.servo.max_joint_acceleration,
-                                                 1.0 / ep_->scenario->control_rate)
-                      : vpColVector(action.qdot.size(), 0.0);
+    action.qdot = braking_stop(ep_->sent, action.qdot.size(), config_.skill.servo.max_joint_acceleration,
+                               1.0 / ep_->scenario->control_rate);
   }
   return action;
 }

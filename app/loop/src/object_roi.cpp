@@ -11,8 +11,9 @@ namespace vbc::app {
 
 namespace {
 
-// The bounding rectangle of the eight corners (in the camera frame), clipped to the image.
-cv::Rect project_corners(const std::array<vpColVector, 8>& c_p, const vpCameraParameters& cam,
+// The bounding rectangle of the corners (in the camera frame), clipped to the image.
+template <std::size_t N>
+cv::Rect project_corners(const std::array<vpColVector, N>& c_p, const vpCameraParameters& cam,
                          const cv::Size& image_size) {
   double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
   for (const vpColVector& p : c_p) {
@@ -58,6 +59,16 @@ cv::Rect project_object_box(const sim::ObjectConfig& object, const vpHomogeneous
   std::array<vpColVector, 8> c_p;
   for (int k = 0; k < 8; ++k) {
     c_p[static_cast<std::size_t>(k)] = c_M_o * vpColVector({(k & 1 ? r : -r), (k & 2 ? r : -r), (k & 4 ? h : -h), 1.0});
+  }
+  return project_corners(c_p, cam, image_size);
+}
+
+cv::Rect project_tag_box(const vpHomogeneousMatrix& c_M_t, double tag_size, const vpCameraParameters& cam,
+                         const cv::Size& image_size) {
+  const double h = tag_size / 2;
+  std::array<vpColVector, 4> c_p;
+  for (int k = 0; k < 4; ++k) {
+    c_p[static_cast<std::size_t>(k)] = c_M_t * vpColVector({k & 1 ? h : -h, k & 2 ? h : -h, 0.0, 1.0});
   }
   return project_corners(c_p, cam, image_size);
 }

@@ -26,6 +26,10 @@ struct Normalisation {
 /// An empty roi means the whole image (then the region is the image itself, not square).
 cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size);
 
+/// The pixels of the image that crop_to_input() reads for `roi`: crop_region() inside the
+/// image, or its nearest pixel when the region lies wholly outside (empty for an empty image).
+cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size);
+
 /// Crops `image_bgr` (8-bit, 1, 3 or 4 channels) to crop_region(), padding with the replicated
 /// border where the region leaves the image, and resizes to size x size (area interpolation
 /// when shrinking, bilinear when enlarging). @returns BGR 8-bit, or grey 8-bit when

@@ -49,4 +49,9 @@ cv::Rect project_tag_window(const std::optional<vpHomogeneousMatrix>& c_M_w, con
 cv::Rect project_object_box(const sim::ObjectConfig& object, const vpHomogeneousMatrix& c_M_o,
                             const vpCameraParameters& cam, const cv::Size& image_size);
 
+/// The tag's square of side `tag_size` at c_M_t (its pose in the camera): the clipped box,
+/// empty when a corner is behind the camera or it falls outside the image.
+cv::Rect project_tag_box(const vpHomogeneousMatrix& c_M_t, double tag_size, const vpCameraParameters& cam,
+                         const cv::Size& image_size);
+
 }  // namespace vbc::app
