@@ -9,7 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -68,6 +72,79 @@ void expect_one_clean_pick_place(const std::string& object, std::uint64_t seed) 
 TEST(ExpertPolicy, PlacesABoxInItsBin) { expect_one_clean_pick_place("red_box", 3); }
 
 TEST(ExpertPolicy, PlacesAPenHeldOffCentreInItsBin) { expect_one_clean_pick_place("green_pen", 4); }
+
+// frames.csv read by column name: one map per row.
+std::vector<std::map<std::string, std::string>> read_frames(const std::filesystem::path& csv_file) {
+  std::ifstream in(csv_file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, std::string> row;
+    std::size_t c = 0;
+    for (std::string cell; c < header.size() && std::getline(ls, cell, ','); ++c) row[header[c]] = cell;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Frames per label in one recorded episode of the expert (`dwell` s at each goal) on the box.
+std::map<std::string, int> frames_per_phase(double dwell, const std::filesystem::path& dir, EpisodeResult& result) {
+  std::filesystem::remove_all(dir);
+  RunOptions record;
+  record.record_dir = dir;
+  ExpertConfig config;
+  config.goal_dwell_s = dwell;
+  ExpertPolicy expert(config);
+  EpisodeRunner runner(only("red_box"), record);
+  result = runner.run(expert, 3);
+  std::map<std::string, int> count;
+  const auto rows = read_frames(dir / "episodes" / "000000" / "frames.csv");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string& phase = rows[i].at("action");
+    ++count[phase];
+    // The first frame named after the goal of descend (place): the skill has not started
+    // closing (opening) the gripper yet.
+    if (dwell > 0 && i > 0 && phase != rows[i - 1].at("action")) {
+      if (phase == "grasp") {
+        EXPECT_EQ(std::stod(rows[i].at("gripper")), 0.0) << "closing at descend's goal";
+      }
+      if (phase == "release") {
+        EXPECT_EQ(std::stod(rows[i].at("gripper")), 1.0) << "opening at place's goal";
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
+  return count;
+}
+
+// With goal_dwell_s the expert holds at each goal, its frames already named after the next
+// phase: each phase after approach gains one dwell of frames (the hold at the goal before it),
+// approach none, and the episode lasts about 8 dwells longer (every goal but retreat's).
+TEST(ExpertPolicy, GoalDwellHoldsAtEachGoalUnderTheNextPhasesLabel) {
+  const double dwell = 0.4, fps = only("red_box").control_rate;
+  const auto tmp = std::filesystem::temp_directory_path();
+  EpisodeResult plain, dwelling;
+  const auto before = frames_per_phase(0, tmp / "vbc_expert_dwell_0", plain);
+  const auto after = frames_per_phase(dwell, tmp / "vbc_expert_dwell_1", dwelling);
+  EXPECT_TRUE(plain.success);
+  EXPECT_TRUE(dwelling.success);
+  EXPECT_NEAR(dwelling.duration_s - plain.duration_s, 8 * dwell, 0.5);
+  for (const char* phase : {"pre_grasp", "descend", "grasp", "lift", "transport", "place", "release", "retreat"}) {
+    EXPECT_NEAR(after.at(phase) - before.at(phase), dwell * fps, 5) << phase;
+  }
+  EXPECT_NEAR(after.at("approach"), before.at("approach"), 5);
+}
+
+TEST(ExpertPolicy, RefusesANegativeGoalDwell) {
+  ExpertConfig config;
+  config.goal_dwell_s = -0.1;
+  EXPECT_THROW(ExpertPolicy{config}, std::invalid_argument);
+}
 
 TEST(ExpertPolicy, RefusesAScenarioWithoutAWristCamera) {
   Scenario s = load_scenario(kSort3);

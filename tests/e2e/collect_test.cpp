@@ -168,5 +168,12 @@ TEST_F(CollectCli, BadScenarioIsAClearError) {
   EXPECT_FALSE(fs::exists(dir_ / "d" / "episodes"));
 }
 
+TEST_F(CollectCli, GoalDwellIsTheExpertsOnly) {
+  const auto r = run_command(vbc() + " collect --policy scripted --goal-dwell 0.3 --episodes 1 --out " + (dir_ / "d").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--goal-dwell applies to the expert"));
+  EXPECT_FALSE(fs::exists(dir_ / "d" / "episodes"));
+}
+
 }  // namespace
 }  // namespace vbc

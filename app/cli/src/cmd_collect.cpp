@@ -36,6 +36,10 @@ struct CollectOptions {
   std::string shard;  // "i/N"; empty: from the environment
   bool wrist = false;
   int jobs = 0;  // 0: all cores
+  // The expert's hold at each goal; the default gives the learned policy's CNN the frames it
+  // sees while its skill waits at a goal (ExpertConfig::goal_dwell_s).
+  double goal_dwell_s = 0.5;
+  bool goal_dwell_given = false;
 };
 
 // Seeds whose episodes are already complete in the dataset (an interrupted collection left
@@ -67,6 +71,11 @@ int run_collect(const CollectOptions& o) {
   EvaluationSpec spec;
   spec.scenario = o.scenario;
   spec.policy = o.policy;
+  if (o.policy == "expert") {
+    spec.policy_options.goal_dwell_s = o.goal_dwell_s;
+  } else if (o.goal_dwell_given) {
+    throw std::invalid_argument("--goal-dwell applies to the expert demonstrator, not to --policy " + o.policy);
+  }
   spec.seeds = todo;
   spec.run.record_dir = o.out;
   spec.run.record_wrist = o.wrist;
@@ -106,6 +115,12 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
   cmd->add_option("--out", o->out, "dataset folder (created, or resumed: recorded seeds are skipped); required");
   cmd->add_option("--policy", o->policy, "the demonstrator: expert (visual servo) or scripted (ground truth)")
       ->check(CLI::IsMember({"expert", "scripted"}))->capture_default_str();
+  cmd->add_option("--goal-dwell", o->goal_dwell_s,
+                  "expert: seconds to hold at each phase's goal before the next phase, those frames "
+                  "labelled with the next phase (what the learned policy's CNN sees while its skill "
+                  "waits at a goal); 0: move on at once")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str()
+      ->each([o](const std::string&) { o->goal_dwell_given = true; });
   cmd->add_flag("--wrist", o->wrist, "also record the wrist camera (wrist.mp4 in each episode)");
   cmd->add_option("--json", o->json, "write a JSON report to FILE ('-' = stdout)");
   cmd->add_option("--jobs,-j", o->jobs,

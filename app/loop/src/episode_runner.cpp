@@ -43,6 +43,9 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions
     if (options.full_frame_detection) config.scene_search = config.wrist_search = kFullFrame;
     return std::make_unique<LearnedPolicy>(name, config);
   }
+  if (options.goal_dwell_s != 0 && name != "expert") {
+    throw std::invalid_argument("--goal-dwell applies to the expert (--policy expert), not to '" + name + "'");
+  }
   if (options.no_fallback) {
     throw std::invalid_argument("--no-fallback applies to the learned policy (--policy MODEL_DIR), not to '" +
                                 name + "'");
@@ -57,6 +60,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions
   if (name == "expert") {
     ExpertConfig config;
     if (options.full_frame_detection) config.scene_search = config.wrist_search = kFullFrame;
+    config.goal_dwell_s = options.goal_dwell_s;
     return std::make_unique<ExpertPolicy>(config);
   }
   throw std::invalid_argument("--policy = " + name +

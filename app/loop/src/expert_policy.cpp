@@ -115,6 +115,7 @@ struct ExpertPolicy::Episode {
   bool finished = false;
   int attempts = 0;
   Phase phase = Phase::kApproach;
+  std::optional<double> goal_since;  // when the skill reached the phase's goal (goal_dwell_s)
   std::optional<control::SkillCommand> last;
   bool was_holding = false;
   long ticks = 0;
@@ -134,6 +135,10 @@ ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
                                 ". Violated constraint: max_attempts >= 1");
   }
   config_.home.validate();
+  if (!(config_.goal_dwell_s >= 0 && std::isfinite(config_.goal_dwell_s))) {
+    throw std::invalid_argument("ExpertConfig::goal_dwell_s = " + std::to_string(config_.goal_dwell_s) +
+                                ". Violated constraint: goal_dwell_s >= 0");
+  }
   if (config_.scene_every < 1) {
     throw std::invalid_argument("ExpertConfig::scene_every = " +
                                 std::to_string(config_.scene_every) +
@@ -151,7 +156,8 @@ ExpertPolicy::~ExpertPolicy() {
 
 nlohmann::json ExpertPolicy::report_config() const {
   return {{"expert", {{"full_search_every", {{"scene", config_.scene_search.full_search_every},
-                                             {"wrist", config_.wrist_search.full_search_every}}}}}};
+                                             {"wrist", config_.wrist_search.full_search_every}}},
+                      {"goal_dwell_s", config_.goal_dwell_s}}}};
 }
 
 nlohmann::json ExpertPolicy::episode_stats() const {
@@ -297,6 +303,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
     // Phase (ground truth: held, dropped, placed) and the next object.
     const bool held = ep.target >= 0 && truth.grasped == ep.target;
     if (!ep.finished && ep.target >= 0 && ep.last) {
+      const Phase before = ep.phase;
       auto retry = [&](Phase from) {
         if (++ep.attempts >= config_.max_attempts) {
           ep.object_over = true;
@@ -304,6 +311,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
           return ep.phase;
         }
         ep.driver->restart_phase();
+        ep.goal_since.reset();
         return from;
       };
       const control::SkillCommand& last = *ep.last;
@@ -314,13 +322,17 @@ Action ExpertPolicy::decide(const Observation& obs) {
       } else if (!held && (ep.phase == Phase::kLift || ep.phase == Phase::kTransport ||
                            ep.phase == Phase::kPlace)) {
         ep.phase = placed(static_cast<std::size_t>(ep.target)) ? Phase::kRetreat : retry(Phase::kApproach);
-      } else if (last.status == SkillStatus::kPhaseDone) {
+      } else if (last.status == SkillStatus::kPhaseDone || ep.goal_since) {
         if (ep.phase == Phase::kRetreat) {
           ep.object_over = true;
         } else {
-          ep.phase = *control::next_phase(ep.phase);
+          if (!ep.goal_since) ep.goal_since = obs.t;
+          if (obs.t - *ep.goal_since >= config_.goal_dwell_s - 1e-9) {
+            ep.phase = *control::next_phase(ep.phase);
+          }
         }
       }
+      if (ep.phase != before) ep.goal_since.reset();
     }
     if (!ep.finished && (ep.target < 0 || ep.object_over)) {
       if (ep.target >= 0) ep.handled[static_cast<std::size_t>(ep.target)] = true;
@@ -340,6 +352,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.driver->start(o.tag, bin.tag,
                          pick_place_task(o, bin, ep.k_M_slot[static_cast<std::size_t>(ep.target)]), period);
         ep.phase = Phase::kApproach;
+        ep.goal_since.reset();
         ep.attempts = 0;
         ep.last.reset();
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
@@ -391,7 +404,8 @@ Action ExpertPolicy::decide(const Observation& obs) {
     ep.last = cmd;
     action.qdot = cmd.qdot;
     action.gripper = cmd.gripper;
-    action.phase = std::string(control::phase_name(cmd.phase));
+    // Holding at a goal (goal_dwell_s), the expert has already decided the next phase.
+    action.phase = std::string(control::phase_name(ep.goal_since ? *control::next_phase(cmd.phase) : cmd.phase));
     action.target_object = truth.objects[t].name;
     ep.trace.push_back({obs.t, cmd.phase, cmd.servoing, cmd.servo.feature_error,
                         cmd.servo.position_error, cmd.servo.rotation_error});

@@ -203,6 +203,9 @@ struct PolicyOptions {
   /// Expert and learned policy: search every camera frame whole for tags, instead of the
   /// windows around the tags last seen (slower; for comparison).
   bool full_frame_detection = false;
+  /// Expert: hold at each phase's goal this long, the frames labelled with the next phase
+  /// (ExpertConfig::goal_dwell_s; `vbc collect --goal-dwell`) [s].
+  double goal_dwell_s = 0;
 };
 std::unique_ptr<Policy> make_policy(const std::string& name, const PolicyOptions& options = {});
 
