@@ -4,7 +4,8 @@
 # model of scripted sort3 demonstrations, was made by this script at commit 3d3b916, before
 # the recorder framed class-agnostic windows): collects demonstrations with `vbc collect` on the training scene family
 # (assets/scenarios/family_train.yaml: 1-3 objects, colours over the hue circle but two bands,
-# distractors, moved bins and camera), trains the fast preset with `vbc train` on the
+# distractors, moved bins and camera; the expert holds 0.5 s at each goal under the next phase's
+# label, `vbc collect --goal-dwell`'s default), trains the fast preset with `vbc train` on the
 # class-agnostic object windows the recorder labels, checks it on separately collected
 # held-out episodes with `vbc eval`, and copies the deployable files into the assets (the
 # checkpoint and plots stay in the work folder).

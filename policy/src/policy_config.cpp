@@ -88,6 +88,8 @@ void PolicyConfig::validate() const {
           "0 <= label_smoothing < 1");
   require(action_lookahead_s >= 0.0 && action_lookahead_s <= 10.0, "action_lookahead_s", action_lookahead_s,
           "0 <= action_lookahead_s <= 10");
+  require(!(grey && arch == Arch::kPaper), "grey", grey ? 1 : 0,
+          "grey only with the fast preset (paper, the reference design, takes RGB)");
   require(epochs >= 0, "epochs", epochs, "epochs >= 0 (0: by the training set's size)");
   require(batch >= 1, "batch", batch, "batch >= 1");
   require(lr > 0.0 && lr < 10.0, "lr", lr, "0 < lr < 10");

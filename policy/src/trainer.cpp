@@ -50,7 +50,7 @@ json config_to_json(const PolicyConfig& c) {
           {"lr_step_epochs", c.lr_step_epochs}, {"balance_classes", c.balance_classes},
           {"early_stop_patience", c.early_stop_patience}, {"label_smoothing", c.label_smoothing},
           {"val_fraction", c.val_fraction}, {"max_per_class", c.max_per_class},
-          {"action_lookahead_s", c.action_lookahead_s}, {"seed", c.seed}};
+          {"action_lookahead_s", c.action_lookahead_s}, {"grey", c.grey}, {"seed", c.seed}};
 }
 
 PolicyConfig config_from_json(const json& j) {
@@ -82,6 +82,7 @@ PolicyConfig config_from_json(const json& j) {
   c.val_fraction = j.at("val_fraction").get<double>();
   c.max_per_class = j.value("max_per_class", std::size_t{0});
   c.action_lookahead_s = j.value("action_lookahead_s", 0.0);  // absent before anticipation
+  c.grey = j.value("grey", false);                            // absent before grey training
   c.seed = j.at("seed").get<std::uint64_t>();
   return c;
 }
@@ -366,8 +367,9 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
     if (h.classes.size() < 2) throw std::runtime_error("head '" + h.name + "' has fewer than two classes");
   }
   const int size = cfg.effective_input_size();
-  // The paper's reference design takes RGB; fast takes what the data has (grey stays grey).
-  const int channels = cfg.arch == Arch::kPaper ? 3 : data.channels;
+  // The paper's reference design takes RGB; fast takes what the data has (grey stays grey),
+  // or grey when asked.
+  const int channels = cfg.arch == Arch::kPaper ? 3 : (cfg.grey ? 1 : data.channels);
   // Ranks that share a machine share its cores.
   const int threads = cfg.threads == 0 ? std::max(1, cfg.effective_threads() / std::max(1, parallel.local_world_size))
                                        : cfg.effective_threads();

@@ -65,6 +65,54 @@ TEST(Train, FastPresetReaches95PercentOnHeldOutShapes) {
   EXPECT_LE(cv::norm(a[0], b[0], cv::NORM_INF), 1e-4);
 }
 
+// Squares in two colours of one luminance (OpenCV's BGR-to-grey weights), each image scaled
+// by the same random brightness range: only the hue tells the classes apart.
+void write_equal_luminance_colours(const fs::path& root, int per_class, std::uint64_t seed) {
+  const cv::Scalar warm(0, 100, 200), cool(200, 140, 45);  // BGR; grey 118.5 and 118.4
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> brightness(0.6, 1.3);
+  for (const auto& [name, colour] : {std::pair{"warm", warm}, std::pair{"cool", cool}}) {
+    fs::create_directories(root / name);
+    for (int i = 0; i < per_class; ++i) {
+      cv::Mat img(32, 32, CV_8UC3, cv::Scalar(90, 90, 90));
+      testing::draw_shape(img, 1, rng, 12, 24, colour * brightness(rng));
+      cv::imwrite((root / name / (std::to_string(i) + ".png")).string(), img);
+    }
+  }
+}
+
+// --grey trains a 1-channel network that cannot use colour: on classes that differ only in
+// hue it stays near chance, where the colour network separates them.
+TEST(Train, GreyModelCannotTellColoursApart) {
+  TempDir dir("train_grey");
+  write_equal_luminance_colours(dir.path / "train", 80, 3);
+  write_equal_luminance_colours(dir.path / "test", 60, 4);
+  const Dataset data = read_image_folder(dir.path / "train");
+  const Dataset test = read_image_folder(dir.path / "test");
+  PolicyConfig cfg = testing::small_fast_config();
+  cfg.augment.hue_deg = 0;
+  train(data, cfg, dir.path / "colour", false);
+  cfg.grey = true;
+  train(data, cfg, dir.path / "grey", false);
+
+  PolicyModel colour = PolicyModel::load(dir.path / "colour");
+  PolicyModel grey = PolicyModel::load(dir.path / "grey");
+  EXPECT_EQ(colour.info().channels, 3);
+  EXPECT_EQ(grey.info().channels, 1);
+  const double colour_accuracy = evaluate(colour, test, 1).at(0).accuracy;
+  const double grey_accuracy = evaluate(grey, test, 1).at(0).accuracy;
+  std::printf("hue-only classes: colour model %.3f, grey model %.3f\n", colour_accuracy, grey_accuracy);
+  EXPECT_GE(colour_accuracy, 0.95);
+  EXPECT_LE(grey_accuracy, 0.7);  // chance is 0.5; 120 test images
+}
+
+TEST(Train, GreyIsTheFastPresetsOnly) {
+  PolicyConfig cfg;
+  cfg.arch = Arch::kPaper;
+  cfg.grey = true;
+  EXPECT_THROW(cfg.validate(), std::invalid_argument);
+}
+
 TEST(Train, TwoHeadsFromAnEpisodeDataset) {
   TempDir dir("train_episodes");
   testing::write_shape_episodes(dir.path / "data", 6, 8, 3);

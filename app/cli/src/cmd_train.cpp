@@ -168,6 +168,9 @@ void add_train_command(CLI::App& root, CommandBody& body) {
                   "episode data: the action head learns the phase this many seconds ahead, so that at a "
                   "phase's goal it already names the next one (0 = the frame's own phase)")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  cmd->add_flag("--grey", o->cfg.grey,
+                "fast preset: train on the images' luminance (a 1-channel network), so that the model "
+                "cannot tell objects by colour");
   cmd->add_flag("--no-balance", o->no_balance, "no class-balancing loss weights");
   cmd->add_option("--threads", o->cfg.threads, "CPU threads (0 = all)")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "continue from the checkpoint of --out (or of an interrupted run)");

@@ -92,6 +92,10 @@ struct PolicyConfig {
   /// Episode data sets: the action head learns the phase this many seconds ahead
   /// (anticipate_labels, frames = round(s * fps)); 0 = the phase of the frame itself.
   double action_lookahead_s = 0.0;
+  /// fast preset: train on the luminance of colour data (a 1-channel network, model.json
+  /// "channels" 1), so the model cannot tell objects by their colour; inference converts
+  /// its crops the same way. paper keeps RGB.
+  bool grey = false;
   std::uint64_t seed = 1;         ///< drives initialisation, split, shuffling, augmentation
   int threads = 0;                ///< CPU threads for LibTorch and the loader; 0 = all
 
