@@ -21,6 +21,13 @@
 #                                scripted (ground-truth waypoints, faster)
 #   EPISODES [60]  TEST_EPISODES [6]  JOBS [2] parallel collectors
 #   EPOCHS [8]  INPUT_SIZE [64]  THREADS [2]  ROI_MARGIN [0] (the window has its own context)
+#   DWELL [0.5]                  the expert's hold at each goal, under the next phase's label
+#                                (`vbc collect --goal-dwell`)
+#   LOOKAHEAD [0.3]              the action head learns the phase this many seconds ahead
+#                                (`vbc train --action-lookahead`): with the goal dwell, the
+#                                frames at and just before a goal name the next phase
+#   GREY [1]                     1: train on luminance (`vbc train --grey`), so the model cannot
+#                                tell objects by colour; 0: RGB
 #   HUE [0]                      hue-rotation augmentation in degrees. Off: the family's colours
 #                                already cover the hue circle except the held-out bands, which
 #                                augmentation would reach.
@@ -39,6 +46,9 @@ epochs="${EPOCHS:-8}"
 input_size="${INPUT_SIZE:-64}"
 threads="${THREADS:-2}"
 hue="${HUE:-0}"
+dwell="${DWELL:-0.5}"
+lookahead="${LOOKAHEAD:-0.3}"
+grey_flag=(); [[ "${GREY:-1}" == "1" ]] && grey_flag=(--grey)
 scenario="${SCENARIO:-$root/assets/scenarios/family_train.yaml}"
 dest="${DEST:-$root/assets/models/family}"
 train_seed=1000
@@ -54,7 +64,7 @@ export OMP_WAIT_POLICY=PASSIVE
 collect() {
   local out=$1 first=$2 count=$3
   "$vbc" collect --scenario "$scenario" --policy "$demonstrator" --seed "$first" --episodes "$count" \
-    --jobs "$jobs" --out "$out" --json "$work/collect_$(basename "$out").json" >"$work/collect_$(basename "$out").log" 2>&1
+    $( [[ "$demonstrator" == expert ]] && echo --goal-dwell "$dwell" ) --jobs "$jobs" --out "$out" --json "$work/collect_$(basename "$out").json" >"$work/collect_$(basename "$out").log" 2>&1
 }
 
 echo "collecting $episodes training and $test_episodes held-out episodes ($demonstrator)"
@@ -65,6 +75,7 @@ echo "training the fast preset ($epochs epochs, ${input_size}x$input_size)"
 rm -rf "$work/model"
 "$vbc" train --data "$work/train-data" --format episodes --arch fast --input-size "$input_size" --roi-margin "$roi_margin" \
   --epochs "$epochs" --patience 3 --seed 1 --threads "$threads" --hue-jitter "$hue" --batch 32 --lr 0.001 --shift 4 \
+  --action-lookahead "$lookahead" "${grey_flag[@]}" \
   --out "$work/model" >"$work/train.log" 2>&1 || true  # batch, lr, shift: the bundled models', pinned
 grep -aE '^(epoch [0-9]+/[0-9]+:|trained|  validation)' "$work/train.log" || true
 [[ -f "$work/model/model.onnx" ]] || { echo "training failed: see $work/train.log" >&2; exit 1; }
@@ -76,7 +87,9 @@ mkdir -p "$dest"
 cp "$work/model/model.onnx" "$dest/model.onnx"
 jq --arg d "$demonstrator" --arg sc "$(basename "$scenario" .yaml)" --argjson n "$episodes" --argjson s "$train_seed" \
   --argjson tn "$test_episodes" --argjson ts "$test_seed" --slurpfile e "$work/eval.json" \
-  '. + {demonstrations: {scenario: $sc, policy: $d, episodes: $n, first_seed: $s},
+  --argjson dw "$dwell" --argjson la "$lookahead" --argjson g "$( [[ ${#grey_flag[@]} -gt 0 ]] && echo true || echo false )" \
+  '. + {demonstrations: {scenario: $sc, policy: $d, episodes: $n, first_seed: $s, goal_dwell_s: $dw},
+        recipe: {action_lookahead_s: $la, grey: $g},
         held_out: {episodes: $tn, first_seed: $ts,
                    accuracy: [$e[0].heads[] | {head: .name, accuracy, samples}]}}' \
   "$work/model/model.json" >"$dest/model.json"
