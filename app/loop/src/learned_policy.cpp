@@ -110,7 +110,7 @@ LearnedPolicy::LearnedPolicy(const std::filesystem::path& model_dir, LearnedPoli
   config_.validate();
   model_ = std::make_unique<Model>(Model{policy::PolicyModel::load(model_dir)});
   if (model_->net.info().channels == 1) {
-    spdlog::warn("learned: model '{}' was trained on grey images; each colour crop is converted to grey",
+    spdlog::info("learned: model '{}' was trained on grey images; each colour crop is converted to grey",
                  model_dir.string());
   }
 }

@@ -53,7 +53,7 @@ std::optional<policy::PolicyModel> load_demo_model(const fs::path& model_dir, bo
   *note = "model " + dir.string();
   policy::PolicyModel model = policy::PolicyModel::load(dir);
   if (model.info().channels == 1) {
-    spdlog::warn("model '{}' was trained on grey images; each colour crop of the video is converted to grey",
+    spdlog::info("model '{}' was trained on grey images; each colour crop of the video is converted to grey",
                  dir.string());
   }
   return model;
