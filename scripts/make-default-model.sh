@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Rebuilds the bundled window model, assets/models/family/ (model.onnx + model.json), from
-# scratch (DEST=assets/models/default to replace the default one; the default, an object_box
-# model of scripted sort3 demonstrations, was made by this script at commit 3d3b916, before
-# the recorder framed class-agnostic windows): collects demonstrations with `vbc collect` on the training scene family
+# Rebuilds the bundled default model, assets/models/default/ (model.onnx + model.json), from
+# scratch (DEST elsewhere to keep the bundled one): collects demonstrations with `vbc collect`
+# on the training scene family
 # (assets/scenarios/family_train.yaml: 1-3 objects, colours over the hue circle but two bands,
 # distractors, moved bins and camera; the expert holds 0.5 s at each goal under the next phase's
 # label, `vbc collect --goal-dwell`'s default), trains the fast preset with `vbc train` on the
 # class-agnostic object windows the recorder labels, checks it on separately collected
 # held-out episodes with `vbc eval`, and copies the deployable files into the assets (the
-# checkpoint and plots stay in the work folder).
+# checkpoint and plots stay in the work folder). The luminance-only window model it makes
+# replaced, at this script's commit, the box model of scripted sort3 demonstrations (3d3b916).
 #
 # Seeds: training episodes 1000.., held-out episodes 2000..; `vbc sim` evaluations use other
 # seeds (BENCHMARKS.md), so no evaluated episode was seen in training.
@@ -31,7 +31,7 @@
 #   HUE [0]                      hue-rotation augmentation in degrees. Off: the family's colours
 #                                already cover the hue circle except the held-out bands, which
 #                                augmentation would reach.
-# Run it under `nice` on a shared machine; about 45 minutes on 2 cores.
+# Run it under `nice` on a shared machine; about 20 minutes on 2 cores (11 collecting, 8 training).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
@@ -50,7 +50,7 @@ dwell="${DWELL:-0.5}"
 lookahead="${LOOKAHEAD:-0.3}"
 grey_flag=(); [[ "${GREY:-1}" == "1" ]] && grey_flag=(--grey)
 scenario="${SCENARIO:-$root/assets/scenarios/family_train.yaml}"
-dest="${DEST:-$root/assets/models/family}"
+dest="${DEST:-$root/assets/models/default}"
 train_seed=1000
 test_seed=2000
 
