@@ -23,6 +23,17 @@ if(VBC_SANITIZE)
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (tests/fuzz/, docs/fuzzing.md), clang only. Preset "fuzz" turns it on
+# together with VBC_SANITIZE and off the tests and benchmarks. Every vbc library gets
+# libFuzzer's coverage instrumentation without its main(); only the fuzz executables link
+# -fsanitize=fuzzer.
+option(VBC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(VBC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VBC_FUZZ needs clang (GCC has no libFuzzer): cmake --preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(VbcDependencies)
@@ -40,4 +51,8 @@ include(VbcPackage)
 if(VBC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VBC_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()

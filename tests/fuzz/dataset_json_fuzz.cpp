@@ -1,0 +1,25 @@
+// An episode dataset's dataset.json through vbc::policy::read_dataset_info (vbc train, dataset
+// info, merge, export). Documented: std::runtime_error naming the file and the bad field.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+
+#include "vbc/policy/dataset.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  vbc::fuzz::quiet_libraries();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto path = vbc::fuzz::write_input("dataset/dataset.json", data, size);
+  try {
+    (void)vbc::policy::read_dataset_info(path.parent_path());
+  } catch (const std::runtime_error&) {
+    // The documented rejection of a bad file.
+  } catch (const std::exception& e) {
+    vbc::fuzz::unexpected_exception(e);
+  }
+  return 0;
+}
