@@ -13,6 +13,7 @@ PACKAGES=(
   libopenmpi-dev openmpi-bin
   libgloo-dev libopenblas0-openmp
   ffmpeg time
+  clang-14 libclang-rt-14-dev   # the fuzz preset: clang, libFuzzer, sanitizer runtimes
 )
 
 deps_only=0
