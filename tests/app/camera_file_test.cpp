@@ -82,6 +82,28 @@ TEST_F(CameraFileTest, ImpossibleOrMalformedFilesNameTheFileAndValue) {
   EXPECT_THROW(load_camera_file(dir_ / "zero.txt"), std::invalid_argument);
 }
 
+// Inputs the camera_yaml fuzz target found (tests/fuzz/regressions/camera_yaml/): yaml-cpp's own
+// exceptions escaped, naming no file.
+TEST_F(CameraFileTest, MisshapenYamlNamesTheFileAndField) {
+  auto expect_error = [&](const std::string& name, const std::string& text, const std::string& what) {
+    std::ofstream(dir_ / name) << text;
+    try {
+      load_camera_file(dir_ / name);
+      ADD_FAILURE() << name;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(name));
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  };
+  const std::string k = "camera_matrix: {rows: 3, cols: 3, data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n";
+  expect_error("scalar.yaml", "im:begK i[i", "expected a YAML mapping");
+  expect_error("width.yaml", k + "image_width: -640\n", "field 'image_width' has a bad value '-640'");
+  expect_error("name.yaml", k + "camera_name: [a, b]\n", "field 'camera_name' has a bad value");
+  expect_error("model.yaml", k + "distortion_model: {a: 1}\n", "field 'distortion_model' has a bad value");
+  expect_error("k.yaml", "camera_matrix: 5\n", "field 'camera_matrix' needs 9 numbers");
+  expect_error("d.yaml", k + "D: 0.1\n", "field 'distortion_coefficients' needs 5 numbers");
+}
+
 TEST_F(CameraFileTest, IntrinsicsArgument) {
   const auto cam = parse_intrinsics("615.1,615.2,312.1,243.4");
   EXPECT_DOUBLE_EQ(cam.get_py(), 615.2);

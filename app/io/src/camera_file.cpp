@@ -37,9 +37,14 @@ void check_intrinsics(double px, double py, double u0, double v0, const std::str
   }
 }
 
+// A matrix field: {rows, cols, data: [...]} (ROS, OpenCV) or the plain list.
+YAML::Node matrix_list(const YAML::Node& node) {
+  return node.IsMap() && node["data"] ? node["data"] : node;
+}
+
 std::vector<double> matrix_data(const YAML::Node& node, const std::string& field, std::size_t n,
                                 const fs::path& path) {
-  const YAML::Node data = node["data"] ? node["data"] : node;
+  const YAML::Node data = matrix_list(node);
   if (!data.IsSequence() || data.size() < n) {
     throw std::invalid_argument(path.string() + ": field '" + field + "' needs " +
                                 std::to_string(n) + " numbers");
@@ -114,25 +119,40 @@ CameraFile load_yaml(const fs::path& path) {
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument("cannot read camera file '" + path.string() + "': " + e.what());
   }
+  // yaml-cpp throws on operator[] of a scalar and on every failed conversion, in words that name
+  // no file (found by fuzzing, tests/fuzz/regressions/camera_yaml/): check each shape first.
+  if (!root.IsMap()) {
+    throw std::invalid_argument(path.string() + ": expected a YAML mapping (ROS camera_info or OpenCV YAML)");
+  }
   const YAML::Node k_node = root["camera_matrix"] ? root["camera_matrix"] : root["K"];
   if (!k_node) {
     throw std::invalid_argument(path.string() + ": no 'camera_matrix' (ROS camera_info or OpenCV YAML)");
   }
   const auto k = matrix_data(k_node, "camera_matrix", 9, path);
+  auto scalar = [&](const char* key, auto fallback) {
+    const YAML::Node n = root[key];
+    if (!n) return fallback;
+    try {
+      return n.as<decltype(fallback)>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(path.string() + ": field '" + key + "' has a bad value '" +
+                                  YAML::Dump(n) + "'");
+    }
+  };
   CameraFile out;
-  out.width = root["image_width"] ? root["image_width"].as<unsigned>() : 0;
-  out.height = root["image_height"] ? root["image_height"].as<unsigned>() : 0;
-  out.name = root["camera_name"] ? root["camera_name"].as<std::string>() : "";
+  out.width = scalar("image_width", 0U);
+  out.height = scalar("image_height", 0U);
+  out.name = scalar("camera_name", std::string());
   std::vector<double> d(5, 0.0);
   if (const auto dn = root["distortion_coefficients"] ? root["distortion_coefficients"] : root["D"]) {
-    const YAML::Node data = dn["data"] ? dn["data"] : dn;
-    const auto got = matrix_data(dn, "distortion_coefficients", std::min<std::size_t>(5, data.size()), path);
+    const YAML::Node data = matrix_list(dn);
+    const std::size_t n = data.IsSequence() ? std::min<std::size_t>(5, data.size()) : 5;
+    const auto got = matrix_data(dn, "distortion_coefficients", n, path);
     std::copy(got.begin(), got.end(), d.begin());
   }
-  if (root["distortion_model"] && root["distortion_model"].as<std::string>() != "plumb_bob" &&
-      root["distortion_model"].as<std::string>() != "rational_polynomial") {
-    throw std::invalid_argument(path.string() + ": distortion_model '" +
-                                root["distortion_model"].as<std::string>() +
+  const std::string model = scalar("distortion_model", std::string("plumb_bob"));
+  if (model != "plumb_bob" && model != "rational_polynomial") {
+    throw std::invalid_argument(path.string() + ": distortion_model '" + model +
                                 "' is not supported (plumb_bob only)");
   }
   check_intrinsics(k[0], k[4], k[2], k[5], path.string());

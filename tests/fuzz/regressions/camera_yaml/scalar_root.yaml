@@ -1,0 +1,1 @@
+im:begK i[i
