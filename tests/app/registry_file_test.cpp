@@ -91,6 +91,19 @@ TEST_F(RegistryFile, ErrorsNameTheFileTheEntryAndTheRule) {
   EXPECT_THAT(twice, HasSubstr(path_.string()));
 }
 
+// Inputs of tests/fuzz/regressions/registry/: a list or mapping where a name belongs made
+// yaml-cpp's bad conversion escape, naming no file.
+TEST_F(RegistryFile, ListsOrMappingsWhereANameBelongsAreErrors) {
+  EXPECT_THAT(error_of("? [a]\n: 1\n"), HasSubstr("top level: key [a] is not a plain name"));
+  EXPECT_THAT(error_of("objects:\n  - name: {a: 1}\n    tags: [{id: 1, size: 0.04}]\n"),
+              HasSubstr("objects[0].name: expected a string, not {a: 1}"));
+  EXPECT_THAT(error_of("world:\n  tag: {family: [36h11], id: 0, size: 0.08}\n"),
+              HasSubstr("world.tag.family: expected a string, not [36h11]"));
+  EXPECT_THAT(error_of("world:\n  tag: {id: 0, size: 0.08}\n  t_M_w: {[t]: [0, 0, 0]}\n"),
+              HasSubstr("world.t_M_w: a key is a list or mapping"));
+  EXPECT_THAT(error_of("? [a]\n: 1\n"), HasSubstr(path_.string()));
+}
+
 TEST_F(RegistryFile, AMissingFile) {
   try {
     load_registry_file(path_.string() + ".nope");

@@ -1,5 +1,7 @@
 // Bad input: each gives a clear error naming the file, the field and the value.
 
+#include <cstdio>
+#include <fstream>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -51,6 +53,16 @@ TEST(BadInput, UnknownYamlKey) {
   EXPECT_THAT(error_of([] { app::load_scenario(kData + "unknown_key.yaml"); }),
               AllOf(HasSubstr("unknown_key.yaml"), HasSubstr("objects[0].colour"),
                     HasSubstr("[1, 0, 0]"), HasSubstr("a known field")));
+}
+
+// tests/fuzz/regressions/scenario/list_as_key.yaml: yaml-cpp's bad conversion escaped.
+TEST(BadInput, AListAsAKey) {
+  const std::string file = ::testing::TempDir() + "vbc_list_as_key.yaml";
+  std::ofstream(file) << "? [a]\n: 1\n";
+  EXPECT_THAT(error_of([&] { app::load_scenario(file); }),
+              AllOf(HasSubstr("vbc_list_as_key.yaml"), HasSubstr("[a] = 1"),
+                    HasSubstr("a field name, not a list or mapping")));
+  std::remove(file.c_str());
 }
 
 TEST(BadInput, OverlappingObjects) {

@@ -43,6 +43,12 @@ BoardSpec load_board_file(const fs::path& path) {
                                               "tag_size", "spacing", "square", "pitch", "ids",
                                               "dpi", "image"};
   for (const auto& kv : root) {
+    // A list or mapping as a key ("? [a]"): as<std::string>() would throw yaml-cpp's bad
+    // conversion, which names no file (tests/fuzz/regressions/board/).
+    if (kv.first.IsSequence() || kv.first.IsMap()) {
+      throw std::invalid_argument(path.string() + ": field name '" + YAML::Dump(kv.first) +
+                                  "' is not a plain name");
+    }
     const auto key = kv.first.as<std::string>();
     if (!known.count(key)) throw std::invalid_argument(path.string() + ": unknown field '" + key + "'");
   }

@@ -35,6 +35,8 @@ std::vector<double> numbers(const YAML::Node& node, std::size_t count, const std
 vpHomogeneousMatrix parse_pose_yaml(const YAML::Node& node, const std::string& where) {
   if (!node || !node.IsMap()) fail(where, "expected a pose {t: [x, y, z], tu: [tux, tuy, tuz]}");
   for (const auto& kv : node) {
+    // A list or mapping as a key would make as<std::string>() throw yaml-cpp's bad conversion.
+    if (kv.first.IsSequence() || kv.first.IsMap()) fail(where, "a key is a list or mapping (expected t, tu or matrix)");
     const std::string key = kv.first.as<std::string>();
     if (key != "t" && key != "tu" && key != "matrix") {
       fail(where, "unknown key '" + key + "' (expected t, tu or matrix)");

@@ -32,6 +32,9 @@ class Reader {
                  const std::set<std::string>& allowed) const {
     if (!node.IsMap()) fail(where, "expected a mapping");
     for (const auto& kv : node) {
+      // A key that is itself a list or mapping ("? [a]") would make as<std::string>() throw
+      // yaml-cpp's bad conversion, which names no file (tests/fuzz/regressions/registry/).
+      if (kv.first.IsSequence() || kv.first.IsMap()) fail(where, "key " + flow(kv.first) + " is not a plain name");
       const auto key = kv.first.as<std::string>();
       if (!allowed.count(key)) {
         std::string list;
@@ -39,6 +42,18 @@ class Reader {
         fail(where, "unknown key '" + key + "' (expected " + list + ")");
       }
     }
+  }
+
+  // A string field; a list or mapping there is an error naming the field.
+  std::string text(const YAML::Node& node, const std::string& where) const {
+    if (node.IsSequence() || node.IsMap()) fail(where, "expected a string, not " + flow(node));
+    return node.as<std::string>();
+  }
+
+  static std::string flow(const YAML::Node& node) {
+    YAML::Emitter e;
+    e << YAML::Flow << node;
+    return e.c_str();
   }
 
   double number(const YAML::Node& node, const std::string& where) const {
@@ -67,7 +82,7 @@ class Reader {
     TagMount t;
     if (node["family"]) {
       try {
-        t.family = perception::parse_tag_family(node["family"].as<std::string>());
+        t.family = perception::parse_tag_family(text(node["family"], where + ".family"));
       } catch (const std::invalid_argument& e) {
         fail(where + ".family", e.what());
       }
@@ -98,8 +113,8 @@ class Reader {
       SceneItem item;
       item.kind = kind;
       if (!list[i]["name"]) fail(where, "missing 'name'");
-      item.name = list[i]["name"].as<std::string>();
-      if (list[i][class_key]) item.class_name = list[i][class_key].as<std::string>();
+      item.name = text(list[i]["name"], where + ".name");
+      if (list[i][class_key]) item.class_name = text(list[i][class_key], where + "." + class_key);
       const YAML::Node tags = list[i]["tags"];
       if (!tags || !tags.IsSequence() || tags.size() == 0) fail(where, "needs a non-empty 'tags' list");
       for (std::size_t k = 0; k < tags.size(); ++k) {

@@ -42,6 +42,11 @@ class Reader {
   // Every key must be one of `known` (typos are errors, not silently ignored).
   void only(std::initializer_list<const char*> known) const {
     for (const auto& kv : node_) {
+      // A list or mapping as a key ("? [a]"): as<std::string>() would throw yaml-cpp's bad
+      // conversion, which names no file (tests/fuzz/regressions/scenario/).
+      if (kv.first.IsSequence() || kv.first.IsMap()) {
+        fail(dump(kv.first), "a field name, not a list or mapping", dump(kv.second));
+      }
       const std::string k = kv.first.as<std::string>();
       if (std::find_if(known.begin(), known.end(), [&](const char* s) { return k == s; }) ==
           known.end()) {
