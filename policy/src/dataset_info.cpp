@@ -33,6 +33,13 @@ T field(const json& j, const char* key, const fs::path& file) {
   }
 }
 
+// A field that may be absent (then `fallback`); present, it must have the right type. json's
+// value() would throw its own type_error, which names no file (tests/fuzz/regressions/).
+template <typename T>
+T optional_field(const json& j, const char* key, const T& fallback, const fs::path& file) {
+  return j.contains(key) ? field<T>(j, key, file) : fallback;
+}
+
 json camera_to_json(const CameraSpec& c) {
   return {{"name", c.name}, {"width_px", c.width_px}, {"height_px", c.height_px},
           {"px", c.px},     {"py", c.py},             {"u0", c.u0},
@@ -42,12 +49,12 @@ json camera_to_json(const CameraSpec& c) {
 CameraSpec camera_from_json(const json& j, const fs::path& file) {
   CameraSpec c;
   c.name = field<std::string>(j, "name", file);
-  c.width_px = j.value("width_px", 0);
-  c.height_px = j.value("height_px", 0);
-  c.px = j.value("px", 0.0);
-  c.py = j.value("py", 0.0);
-  c.u0 = j.value("u0", 0.0);
-  c.v0 = j.value("v0", 0.0);
+  c.width_px = optional_field(j, "width_px", 0, file);
+  c.height_px = optional_field(j, "height_px", 0, file);
+  c.px = optional_field(j, "px", 0.0, file);
+  c.py = optional_field(j, "py", 0.0, file);
+  c.u0 = optional_field(j, "u0", 0.0, file);
+  c.v0 = optional_field(j, "v0", 0.0, file);
   return c;
 }
 
@@ -78,8 +85,8 @@ DatasetInfo read_dataset_info(const fs::path& root) {
   info.fps = field<double>(j, "fps", file);
   if (!(info.fps > 0.0)) throw std::runtime_error("'" + file.string() + "': fps must be > 0");
   for (const auto& c : j.value("cameras", json::array())) info.cameras.push_back(camera_from_json(c, file));
-  info.source = j.value("source", std::string{});
-  info.roi = j.value("roi", std::string("object_box"));
+  info.source = optional_field(j, "source", std::string{}, file);
+  info.roi = optional_field(j, "roi", std::string("object_box"), file);
   if (info.roi != "object_box" && info.roi != "object_window") {
     throw std::runtime_error("'" + file.string() + "': roi must be \"object_box\" or \"object_window\", not \"" + info.roi + "\"");
   }
@@ -104,11 +111,11 @@ EpisodeInfo read_episode_info(const fs::path& file) {
   const json j = parse_json_file(file);
   if (!j.is_object()) throw std::runtime_error("'" + file.string() + "': not a JSON object");
   EpisodeInfo info;
-  info.seed = j.value("seed", std::uint64_t{0});
-  info.scenario = j.value("scenario", std::string{});
-  info.success = j.value("success", false);
+  info.seed = optional_field(j, "seed", std::uint64_t{0}, file);
+  info.scenario = optional_field(j, "scenario", std::string{}, file);
+  info.success = optional_field(j, "success", false, file);
   for (const auto& o : j.value("objects", json::array())) {
-    info.objects.push_back({field<std::string>(o, "name", file), o.value("class", std::string{})});
+    info.objects.push_back({field<std::string>(o, "name", file), optional_field(o, "class", std::string{}, file)});
   }
   if (j.contains("camera")) info.camera = camera_from_json(j["camera"], file);
   return info;

@@ -3,6 +3,7 @@
 #include "frames_csv.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -119,7 +120,9 @@ std::vector<FrameLabels> read_frames_csv(const fs::path& file) {
     };
     auto integer = [&](std::size_t c) {
       const double v = num(c);
-      if (v != static_cast<double>(static_cast<long long>(v)) || v < -1e9 || v > 1e9) {
+      // The range first: casting a double beyond long long's (1e100, inf, nan) is undefined
+      // behaviour (tests/fuzz/regressions/frames_csv/).
+      if (!(v >= -1e9 && v <= 1e9) || v != std::floor(v)) {
         throw std::runtime_error(where + ": column '" + header[c] + "' = '" + cells[c] +
                                  "' is not an integer");
       }

@@ -203,6 +203,36 @@ TEST(EpisodeDataset, MalformedFilesGiveClearErrors) {
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("no dataset.json")));
 }
 
+// Inputs the fuzz targets found (tests/fuzz/regressions/{frames_csv,episode_json,dataset_json}/):
+// an integer column of 1e100 was cast to long long (undefined behaviour), and a field of the
+// wrong type made nlohmann-json's type_error escape, naming no file.
+TEST(EpisodeDataset, OutOfRangeNumbersAndWrongTypesGiveClearErrors) {
+  TempDir dir("episodes_fuzzed");
+  const std::string header =
+      "frame,t,action,target_object,target_class,roi_x,roi_y,roi_w,roi_h,vx,vy,vz,wx,wy,wz,gripper\n";
+  for (const std::string frame : {"1e100", "nan", "-inf"}) {
+    std::ofstream(dir.path / "frames.csv") << header << frame << ",0,a,o,c,0,0,1,1,0,0,0,0,0,0,0\n";
+    EXPECT_THAT([&] { read_frames_csv(dir.path / "frames.csv"); },
+                ::testing::ThrowsMessage<std::runtime_error>(
+                    HasSubstr("line 2: column 'frame' = '" + frame + "' is not an integer")));
+  }
+  std::ofstream(dir.path / "episode.json") << R"({"seed": "s 11,cenazio"})";
+  EXPECT_THAT([&] { read_episode_info(dir.path / "episode.json"); },
+              ::testing::ThrowsMessage<std::runtime_error>(
+                  HasSubstr("episode.json': field 'seed' missing or of the wrong type")));
+  std::ofstream(dir.path / "episode.json") << R"({"objects": [{"name": "a", "class": 3}]})";
+  EXPECT_THAT([&] { read_episode_info(dir.path / "episode.json"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'class'")));
+  std::ofstream(dir.path / "dataset.json")
+      << R"({"classes": {"object": ["a", "b"]}, "fps": 30, "cameras": [{"name": "scene", "width_px": "640"}]})";
+  EXPECT_THAT([&] { read_dataset_info(dir.path); },
+              ::testing::ThrowsMessage<std::runtime_error>(
+                  HasSubstr("dataset.json': field 'width_px' missing or of the wrong type")));
+  std::ofstream(dir.path / "dataset.json") << R"({"classes": {"object": ["a", "b"]}, "fps": 30, "roi": 1})";
+  EXPECT_THAT([&] { read_dataset_info(dir.path); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'roi'")));
+}
+
 TEST(ImageFolder, ReadsClassesSortedAndLabelsFromFolders) {
   TempDir dir("imagefolder_ok");
   testing::write_shape_folder(dir.path, 4, 24, 7);
