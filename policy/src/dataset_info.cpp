@@ -5,6 +5,7 @@
 
 #include "vbc/common/atomic_file.hpp"
 #include "frames_csv.hpp"
+#include "json_number.hpp"
 #include "vbc/policy/dataset.hpp"
 
 namespace vbc::policy {
@@ -26,10 +27,16 @@ json parse_json_file(const fs::path& file) {
 template <typename T>
 T field(const json& j, const char* key, const fs::path& file) {
   try {
-    return j.at(key).get<T>();
+    if constexpr (std::is_arithmetic_v<T>) {
+      return detail::get_number<T>(j.at(key));
+    } else {
+      return j.at(key).get<T>();
+    }
   } catch (const json::exception& e) {
     throw std::runtime_error("'" + file.string() + "': field '" + key + "' missing or of the " +
                              "wrong type (" + e.what() + ")");
+  } catch (const std::out_of_range& e) {
+    throw std::runtime_error("'" + file.string() + "': field '" + key + "' = " + e.what());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vbc/common/atomic_file.hpp"
+#include "json_number.hpp"
 #include "model_json.hpp"
 
 namespace vbc::policy {
@@ -27,11 +28,11 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
     const json j = json::parse(text);
     ModelInfo info;
     info.arch = parse_arch(j.at("arch").get<std::string>());
-    info.input_size = j.at("input_size").get<int>();
+    info.input_size = get_number<int>(j.at("input_size"));
     info.roi_margin = j.at("roi_margin").get<double>();
     info.roi = j.value("roi", std::string("object_box"));
     if (info.roi != "object_box" && info.roi != "object_window") throw std::runtime_error("roi must be object_box or object_window");
-    info.channels = j.value("channels", 3);  // absent in models before grey input
+    info.channels = j.contains("channels") ? get_number<int>(j["channels"]) : 3;  // absent before grey input
     if (info.channels != 1 && info.channels != 3) throw std::runtime_error("channels must be 1 or 3");
     const auto& n = j.at("normalisation");
     const auto mean = n.at("mean").get<std::vector<float>>();
@@ -54,7 +55,8 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
       if (!(s > 0.0F)) throw std::runtime_error("normalisation std must be > 0");
     }
     if (j.contains("training")) {
-      info.epochs_trained = j["training"].value("epochs_trained", 0);
+      const json& t = j["training"];
+      info.epochs_trained = t.contains("epochs_trained") ? get_number<int>(t["epochs_trained"]) : 0;
       info.val_accuracy = j["training"].value("val_accuracy", std::vector<double>{});
     }
     return info;

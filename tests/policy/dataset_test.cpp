@@ -204,8 +204,9 @@ TEST(EpisodeDataset, MalformedFilesGiveClearErrors) {
 }
 
 // Inputs the fuzz targets found (tests/fuzz/regressions/{frames_csv,episode_json,dataset_json}/):
-// an integer column of 1e100 was cast to long long (undefined behaviour), and a field of the
-// wrong type made nlohmann-json's type_error escape, naming no file.
+// an integer column of 1e100 was cast to long long (undefined behaviour), a field of the wrong
+// type made nlohmann-json's type_error escape, naming no file, and a float beyond an integer
+// field's range was cast to it (undefined behaviour; model_json found that one).
 TEST(EpisodeDataset, OutOfRangeNumbersAndWrongTypesGiveClearErrors) {
   TempDir dir("episodes_fuzzed");
   const std::string header =
@@ -220,6 +221,10 @@ TEST(EpisodeDataset, OutOfRangeNumbersAndWrongTypesGiveClearErrors) {
   EXPECT_THAT([&] { read_episode_info(dir.path / "episode.json"); },
               ::testing::ThrowsMessage<std::runtime_error>(
                   HasSubstr("episode.json': field 'seed' missing or of the wrong type")));
+  // nlohmann's get<uint64_t>() would cast -1.5 as it is (undefined behaviour).
+  std::ofstream(dir.path / "episode.json") << R"({"seed": -1.5})";
+  EXPECT_THAT([&] { read_episode_info(dir.path / "episode.json"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'seed' = -1.5 is out of range")));
   std::ofstream(dir.path / "episode.json") << R"({"objects": [{"name": "a", "class": 3}]})";
   EXPECT_THAT([&] { read_episode_info(dir.path / "episode.json"); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'class'")));
@@ -228,6 +233,10 @@ TEST(EpisodeDataset, OutOfRangeNumbersAndWrongTypesGiveClearErrors) {
   EXPECT_THAT([&] { read_dataset_info(dir.path); },
               ::testing::ThrowsMessage<std::runtime_error>(
                   HasSubstr("dataset.json': field 'width_px' missing or of the wrong type")));
+  std::ofstream(dir.path / "dataset.json")
+      << R"({"classes": {"object": ["a", "b"]}, "fps": 30, "cameras": [{"name": "scene", "width_px": 1e30}]})";
+  EXPECT_THAT([&] { read_dataset_info(dir.path); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'width_px' = 1e+30 is out of range")));
   std::ofstream(dir.path / "dataset.json") << R"({"classes": {"object": ["a", "b"]}, "fps": 30, "roi": 1})";
   EXPECT_THAT([&] { read_dataset_info(dir.path); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("field 'roi'")));
