@@ -13,7 +13,7 @@ PACKAGES=(
   libopenmpi-dev openmpi-bin
   libgloo-dev libopenblas0-openmp
   ffmpeg time
-  clang-14 libclang-rt-14-dev   # the fuzz preset: clang, libFuzzer, sanitizer runtimes
+  clang-14 libclang-rt-14-dev lld-14   # the fuzz preset: clang, libFuzzer, sanitizers, linker
 )
 
 deps_only=0

@@ -8,6 +8,29 @@
 
 add_custom_target(vbc_fuzzers)
 
+# The fuzz build compiles, of each vbc library, only the sources the targets link (26 of their
+# 75: a fresh build took 800 s with all of them and 312 s with these, on the shared 2-core VM),
+# since the fuzz stage of scripts/test.sh has a time budget. The libraries keep their flags,
+# include folders and links. A target that comes to need another source fails to link, naming
+# the missing symbol: add its file here. The executables link with lld (preset), 6x faster than
+# ld.bfd on these.
+# (control contributes nothing but is linked by app_io; one small file keeps it a library.)
+function(vbc_fuzz_keep_sources target)
+  get_target_property(dir ${target} SOURCE_DIR)
+  list(TRANSFORM ARGN PREPEND ${dir}/)
+  set_property(TARGET ${target} PROPERTY SOURCES ${ARGN})
+endfunction()
+vbc_fuzz_keep_sources(vbc_common src/atomic_file.cpp src/silence_stdout.cpp)
+vbc_fuzz_keep_sources(vbc_perception src/apriltag_family_table.cpp src/calibration_board.cpp
+  src/corner_refinement.cpp src/scene_registry.cpp src/tag_detector.cpp src/tag_family.cpp)
+vbc_fuzz_keep_sources(vbc_policy src/cifar10.cpp src/dataset_info.cpp src/frames_csv.cpp
+  src/model_info.cpp src/policy_config.cpp)
+vbc_fuzz_keep_sources(vbc_control src/phase.cpp)
+vbc_fuzz_keep_sources(vbc_sim src/frame_on_demand.cpp src/pixel_noise.cpp src/renderer.cpp
+  src/sim_config.cpp src/tag_texture.cpp src/urdf_loader.cpp)
+vbc_fuzz_keep_sources(vbc_app_io io/src/board_file.cpp io/src/camera_file.cpp
+  io/src/frame_source.cpp io/src/pose_yaml.cpp io/src/registry_file.cpp io/src/scenario_file.cpp)
+
 # Shared by all targets: scratch files in /dev/shm, quiet OpenCV and spdlog.
 add_library(vbc_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(vbc_fuzz_support PUBLIC opencv_core spdlog::spdlog PRIVATE vbc_warnings)
