@@ -34,8 +34,8 @@ done
 if [[ "${VBC_FUZZ_NO_BUILD:-0}" != "1" ]]; then
   # clang-14 and libclang-rt-14-dev (libFuzzer, the sanitizer runtimes) are in setup.sh's list.
   "$root/scripts/setup.sh" --deps-only
-  cmake --preset fuzz -S "$root" >/dev/null
-  (cd "$root" && nice -n 10 cmake --build --preset fuzz -j "${VBC_FUZZ_JOBS:-$(nproc)}")
+  (cd "$root" && cmake --preset fuzz >/dev/null &&
+    nice -n 10 cmake --build --preset fuzz -j "${VBC_FUZZ_JOBS:-$(nproc)}")
 fi
 
 out="${VBC_FUZZ_OUT:-$root/build-fuzz/fuzz-runs/$(date -u +%Y%m%dT%H%M%SZ)}"
