@@ -15,6 +15,7 @@
 #                                                   corpus: copy the ones worth keeping)
 #   VBC_FUZZ_NO_BUILD=1 use build-fuzz/ as it is
 #   VBC_FUZZ_JOBS       build jobs (default nproc)
+#   VBC_FUZZ_PARALLEL   targets fuzzed at once (default 1)
 # Exit status: 0 when no target crashed, hung or leaked; 1 otherwise (the table says which).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -45,24 +46,24 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0}"
 
-status=0
-rows=()
-for t in "${targets[@]}"; do
-  bin="$root/build-fuzz/bin/fuzz/fuzz_$t"
-  [[ -x "$bin" ]] || { echo "[fuzz] $bin is not built" >&2; exit 2; }
+# One target: its log, crash inputs and new units under $out, its row of the table in
+# $out/rows/<target> (target|seconds|wall|execs|exec/s|cov|ft|corpus|crashes|exit).
+run_target() {
+  local t="$1"
+  local bin="$root/build-fuzz/bin/fuzz/fuzz_$t" log="$out/logs/$t.log"
   mkdir -p "$out/crashes/$t" "$out/new/$t"
-  inputs=("$out/new/$t" "$fuzz_dir/corpus/$t")
+  local inputs=("$out/new/$t" "$fuzz_dir/corpus/$t")
   [[ -d "$fuzz_dir/regressions/$t" ]] && inputs+=("$fuzz_dir/regressions/$t")
-  opts=(-max_total_time="$seconds" -print_final_stats=1 -timeout=25 -rss_limit_mb=2048
-        -artifact_prefix="$out/crashes/$t/")
+  local opts=(-max_total_time="$seconds" -print_final_stats=1 -timeout=25 -rss_limit_mb=2048
+              -artifact_prefix="$out/crashes/$t/")
   [[ -f "$fuzz_dir/dict/$t.dict" ]] && opts+=(-dict="$fuzz_dir/dict/$t.dict")
   echo "[fuzz] $t for ${seconds}s: $(date -u +%H:%M:%S)"
+  local start rc=0
   start=$(date +%s)
-  rc=0
-  nice -n 15 "$bin" "${opts[@]}" "${inputs[@]}" >"$out/logs/$t.log" 2>&1 || rc=$?
-  wall=$(( $(date +%s) - start ))
-  log="$out/logs/$t.log"
+  nice -n 15 "$bin" "${opts[@]}" "${inputs[@]}" >"$log" 2>&1 || rc=$?
+  local wall=$(( $(date +%s) - start ))
   stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
+  local execs eps last cov ft corp crashes
   execs="$(stat number_of_executed_units)"; eps="$(stat average_exec_per_sec)"
   # The last status line: "#N  DONE|pulse|NEW  cov: C ft: F corp: U/S ..."
   last="$(grep -E '^#[0-9]+' "$log" | grep -E ' cov: ' | tail -n 1 || true)"
@@ -70,9 +71,30 @@ for t in "${targets[@]}"; do
   ft="$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")"
   corp="$(sed -n 's/.* corp: \([0-9]*\/[0-9A-Za-z]*\).*/\1/p' <<<"$last")"
   crashes=$(find "$out/crashes/$t" -type f | wc -l)
-  if (( rc != 0 || crashes != 0 )); then status=1; fi
   echo "[fuzz] $t: rc $rc, ${wall}s, ${execs:-?} execs (${eps:-?}/s), cov ${cov:-?}, ft ${ft:-?}, corpus ${corp:-?}, crashes $crashes"
-  rows+=("$t|$seconds|$wall|${execs:-0}|${eps:-0}|${cov:-0}|${ft:-0}|${corp:-0}|$crashes|$rc")
+  echo "$t|$seconds|$wall|${execs:-0}|${eps:-0}|${cov:-0}|${ft:-0}|${corp:-0}|$crashes|$rc" > "$out/rows/$t"
+}
+
+for t in "${targets[@]}"; do
+  [[ -x "$root/build-fuzz/bin/fuzz/fuzz_$t" ]] || { echo "[fuzz] fuzz_$t is not built" >&2; exit 2; }
+done
+mkdir -p "$out/rows"
+# VBC_FUZZ_PARALLEL targets at a time (default 1, what the benchmark uses; CI's short run uses
+# one per core).
+parallel="${VBC_FUZZ_PARALLEL:-1}"
+for t in "${targets[@]}"; do
+  while (( $(jobs -rp | wc -l) >= parallel )); do wait -n || true; done
+  run_target "$t" &
+done
+wait
+
+status=0
+rows=()
+for t in "${targets[@]}"; do
+  r="$(cat "$out/rows/$t")"
+  rows+=("$r")
+  IFS='|' read -r _ _ _ _ _ _ _ _ crashes rc <<<"$r"
+  if (( rc != 0 || crashes != 0 )); then status=1; fi
 done
 
 # The table, as JSON and as Markdown.

@@ -7,7 +7,8 @@
 # Last, the libFuzzer targets (CMake preset "fuzz", clang, build-fuzz/; docs/fuzzing.md): it
 # builds them, replays their seed corpora and every crash input found so far (ctest --preset
 # fuzz), then fuzzes each target for VBC_FUZZ_SECONDS (default 10) seconds with
-# scripts/fuzz.sh (RELIABILITY.md has the measured cost); VBC_FUZZING=0 skips that part.
+# scripts/fuzz.sh, one target per core (RELIABILITY.md has the measured cost: 3 to 8 minutes
+# on 2 cores); VBC_FUZZING=0 skips that part.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
@@ -32,5 +33,6 @@ if [[ "${VBC_FUZZING:-1}" == "1" ]]; then
   cmake --build --preset fuzz -j "$(nproc)"
   ctest --preset fuzz -j "$(nproc)"
   rm -rf "$root/build-fuzz/fuzz-runs/ci"
-  VBC_FUZZ_NO_BUILD=1 VBC_FUZZ_OUT="$root/build-fuzz/fuzz-runs/ci" "$root/scripts/fuzz.sh" "${VBC_FUZZ_SECONDS:-10}"
+  VBC_FUZZ_NO_BUILD=1 VBC_FUZZ_PARALLEL="$(nproc)" VBC_FUZZ_OUT="$root/build-fuzz/fuzz-runs/ci" \
+    "$root/scripts/fuzz.sh" "${VBC_FUZZ_SECONDS:-10}"
 fi
