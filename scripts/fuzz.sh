@@ -11,6 +11,7 @@
 #                         summary.json, summary.md  one row per target (the table)
 #                         logs/<target>.log         libFuzzer's output
 #                         crashes/<target>/         crash-*, timeout-*, leak-*, oom-* inputs
+#                                                   (and slow-unit-*, not counted as crashes)
 #                         new/<target>/             units the run added (never the committed
 #                                                   corpus: copy the ones worth keeping)
 #   VBC_FUZZ_NO_BUILD=1 use build-fuzz/ as it is
@@ -70,7 +71,9 @@ run_target() {
   cov="$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")"
   ft="$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")"
   corp="$(sed -n 's/.* corp: \([0-9]*\/[0-9A-Za-z]*\).*/\1/p' <<<"$last")"
-  crashes=$(find "$out/crashes/$t" -type f | wc -l)
+  # slow-unit-* files (an input past 10 s, e.g. on a loaded machine) are kept but are not crashes.
+  crashes=$(find "$out/crashes/$t" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' \
+            -o -name 'oom-*' \) | wc -l)
   echo "[fuzz] $t: rc $rc, ${wall}s, ${execs:-?} execs (${eps:-?}/s), cov ${cov:-?}, ft ${ft:-?}, corpus ${corp:-?}, crashes $crashes"
   echo "$t|$seconds|$wall|${execs:-0}|${eps:-0}|${cov:-0}|${ft:-0}|${corp:-0}|$crashes|$rc" > "$out/rows/$t"
 }
