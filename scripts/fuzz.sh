@@ -17,6 +17,8 @@
 #   VBC_FUZZ_NO_BUILD=1 use build-fuzz/ as it is
 #   VBC_FUZZ_JOBS       build jobs (default nproc)
 #   VBC_FUZZ_PARALLEL   targets fuzzed at once (default 1)
+#   VBC_FUZZ_SEED       libFuzzer -seed (default: random): CI fixes it, so that its short run
+#                       takes the same mutations every time and a new finding is not luck
 # Exit status: 0 when no target crashed, hung or leaked; 1 otherwise (the table says which).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -58,6 +60,7 @@ run_target() {
   local opts=(-max_total_time="$seconds" -print_final_stats=1 -timeout=25 -rss_limit_mb=2048
               -artifact_prefix="$out/crashes/$t/")
   [[ -f "$fuzz_dir/dict/$t.dict" ]] && opts+=(-dict="$fuzz_dir/dict/$t.dict")
+  [[ -n "${VBC_FUZZ_SEED:-}" ]] && opts+=(-seed="$VBC_FUZZ_SEED")
   echo "[fuzz] $t for ${seconds}s: $(date -u +%H:%M:%S)"
   local start rc=0
   start=$(date +%s)

@@ -33,6 +33,6 @@ if [[ "${VBC_FUZZING:-1}" == "1" ]]; then
   cmake --build --preset fuzz -j "$(nproc)"
   ctest --preset fuzz -j "$(nproc)"
   rm -rf "$root/build-fuzz/fuzz-runs/ci"
-  VBC_FUZZ_NO_BUILD=1 VBC_FUZZ_PARALLEL="$(nproc)" VBC_FUZZ_OUT="$root/build-fuzz/fuzz-runs/ci" \
+  VBC_FUZZ_NO_BUILD=1 VBC_FUZZ_PARALLEL="$(nproc)" VBC_FUZZ_OUT="$root/build-fuzz/fuzz-runs/ci" VBC_FUZZ_SEED=1 \
     "$root/scripts/fuzz.sh" "${VBC_FUZZ_SECONDS:-10}"
 fi

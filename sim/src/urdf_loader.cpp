@@ -104,6 +104,7 @@ class Builder {
         alpha = v->material->color.a;
       }
       MobilizedBody& mb = matter_.updMobilizedBody(body);
+      check_visual_size(*v->geometry, link.name);  // Simbody asserts on a shape of no size
       switch (v->geometry->type) {
         case urdf::Geometry::BOX: {
           const auto& g = static_cast<const urdf::Box&>(*v->geometry);
@@ -136,6 +137,41 @@ class Builder {
                                           .setOpacity(alpha));
           break;
         }
+      }
+    }
+  }
+
+  // A visual's box sides, cylinder radius and length, sphere radius and mesh scales must be
+  // positive and finite.
+  void check_visual_size(const urdf::Geometry& geometry, const std::string& link) const {
+    auto positive = [&](double v, const char* what) {
+      if (!(v > 0 && std::isfinite(v))) {
+        fail("link '" + link + "': visual " + what + " = " + std::to_string(v) + ", must be > 0");
+      }
+    };
+    switch (geometry.type) {
+      case urdf::Geometry::BOX: {
+        const auto& g = static_cast<const urdf::Box&>(geometry);
+        positive(g.dim.x, "box size x");
+        positive(g.dim.y, "box size y");
+        positive(g.dim.z, "box size z");
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& g = static_cast<const urdf::Cylinder&>(geometry);
+        positive(g.radius, "cylinder radius");
+        positive(g.length, "cylinder length");
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        positive(static_cast<const urdf::Sphere&>(geometry).radius, "sphere radius");
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& g = static_cast<const urdf::Mesh&>(geometry);
+        positive(g.scale.x, "mesh scale x");
+        positive(g.scale.y, "mesh scale y");
+        positive(g.scale.z, "mesh scale z");
+        break;
       }
     }
   }
