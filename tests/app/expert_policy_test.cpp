@@ -9,9 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -20,6 +18,7 @@
 
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/policy/dataset.hpp"
 
 namespace vbc::app {
 namespace {
@@ -73,25 +72,6 @@ TEST(ExpertPolicy, PlacesABoxInItsBin) { expect_one_clean_pick_place("red_box", 
 
 TEST(ExpertPolicy, PlacesAPenHeldOffCentreInItsBin) { expect_one_clean_pick_place("green_pen", 4); }
 
-// frames.csv read by column name: one map per row.
-std::vector<std::map<std::string, std::string>> read_frames(const std::filesystem::path& csv_file) {
-  std::ifstream in(csv_file);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t c = 0;
-    for (std::string cell; c < header.size() && std::getline(ls, cell, ','); ++c) row[header[c]] = cell;
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 // Frames per label in one recorded episode of the expert (`dwell` s at each goal) on the box.
 std::map<std::string, int> frames_per_phase(double dwell, const std::filesystem::path& dir, EpisodeResult& result) {
   std::filesystem::remove_all(dir);
@@ -103,18 +83,18 @@ std::map<std::string, int> frames_per_phase(double dwell, const std::filesystem:
   EpisodeRunner runner(only("red_box"), record);
   result = runner.run(expert, 3);
   std::map<std::string, int> count;
-  const auto rows = read_frames(dir / "episodes" / "000000" / "frames.csv");
+  const auto rows = policy::read_frames_csv(dir / "episodes" / "000000" / "frames.csv");
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    const std::string& phase = rows[i].at("action");
+    const std::string& phase = rows[i].action;
     ++count[phase];
     // The first frame named after the goal of descend (place): the skill has not started
     // closing (opening) the gripper yet.
-    if (dwell > 0 && i > 0 && phase != rows[i - 1].at("action")) {
+    if (dwell > 0 && i > 0 && phase != rows[i - 1].action) {
       if (phase == "grasp") {
-        EXPECT_EQ(std::stod(rows[i].at("gripper")), 0.0) << "closing at descend's goal";
+        EXPECT_EQ(rows[i].gripper, 0.0) << "closing at descend's goal";
       }
       if (phase == "release") {
-        EXPECT_EQ(std::stod(rows[i].at("gripper")), 1.0) << "opening at place's goal";
+        EXPECT_EQ(rows[i].gripper, 1.0) << "opening at place's goal";
       }
     }
   }
