@@ -16,6 +16,7 @@ vbc_add_component(policy
     src/episode_dataset.cpp
     src/episode_writer.cpp
     src/evaluation.cpp
+    src/file_digest.cpp
     src/frames_csv.cpp
     src/idx.cpp
     src/image_folder.cpp
@@ -27,6 +28,7 @@ vbc_add_component(policy
     src/preprocess.cpp
     src/training_module.cpp
     src/training_schedule.cpp
+    src/verify_dataset.cpp
   PUBLIC_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_dnn opencv_ml
   PRIVATE_DEPS vbc::common nlohmann_json::nlohmann_json Threads::Threads ZLIB::ZLIB ${CMAKE_DL_LIBS})
 

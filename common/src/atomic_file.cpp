@@ -1,6 +1,10 @@
 #include "vbc/common/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <sstream>
 #include <stdexcept>
@@ -17,14 +21,37 @@ fs::path temporary_sibling(const fs::path& target) {
   return temp;
 }
 
+void sync_path(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open '" + path.string() + "' to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  // EINVAL: a file system without fsync (some FUSE mounts); nothing more can be done there.
+  if (rc != 0 && err != EINVAL) throw std::runtime_error("cannot sync '" + path.string() + "': " + std::strerror(err));
+}
+
+namespace {
+
+fs::path folder_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
+
+}  // namespace
+
 void commit_file(const fs::path& temp, const fs::path& target) {
   std::error_code ec;
+  try {
+    sync_path(temp);
+  } catch (const std::exception& e) {
+    fs::remove(temp, ec);
+    throw std::runtime_error("cannot write '" + target.string() + "': " + e.what());
+  }
   fs::rename(temp, target, ec);
   if (ec) {
     fs::remove(temp, ec);
     throw std::runtime_error("cannot write '" + target.string() + "': rename from '" +
                              temp.string() + "' failed: " + ec.message());
   }
+  sync_path(folder_of(target));
 }
 
 AtomicFile::AtomicFile(fs::path target)

@@ -1,4 +1,5 @@
 // dataset.json and episode.json of the episode dataset (DESIGN.md "File formats").
+#include <cstdio>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -125,6 +126,28 @@ EpisodeInfo read_episode_info(const fs::path& file) {
     info.objects.push_back({field<std::string>(o, "name", file), optional_field(o, "class", std::string{}, file)});
   }
   if (j.contains("camera")) info.camera = camera_from_json(j["camera"], file);
+  if (j.contains("files")) {
+    const json& files = j["files"];
+    if (!files.is_object()) throw std::runtime_error("'" + file.string() + "': files must be an object");
+    for (auto it = files.begin(); it != files.end(); ++it) {
+      const std::string crc = field<std::string>(it.value(), "crc32", file);
+      FileDigest d;
+      d.bytes = field<std::uint64_t>(it.value(), "bytes", file);
+      std::size_t used = 0;
+      unsigned long value = 0;
+      try {
+        value = std::stoul(crc, &used, 16);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (crc.size() != 8 || used != crc.size()) {
+        throw std::runtime_error("'" + file.string() + "': files." + it.key() + ".crc32 = '" + crc +
+                                 "': 8 hexadecimal digits expected");
+      }
+      d.crc32 = static_cast<std::uint32_t>(value);
+      info.files[it.key()] = d;
+    }
+  }
   return info;
 }
 
@@ -137,6 +160,14 @@ std::string episode_info_json(const EpisodeInfo& info) {
   j["objects"] = json::array();
   for (const auto& o : info.objects) j["objects"].push_back({{"name", o.name}, {"class", o.class_name}});
   j["camera"] = camera_to_json(info.camera);
+  if (!info.files.empty()) {
+    j["files"] = json::object();
+    for (const auto& [name, d] : info.files) {
+      char crc[9];
+      std::snprintf(crc, sizeof crc, "%08x", static_cast<unsigned>(d.crc32));
+      j["files"][name] = {{"bytes", d.bytes}, {"crc32", crc}};
+    }
+  }
   return j.dump(2) + "\n";
 }
 

@@ -135,15 +135,29 @@ void EpisodeWriter::add_frame(const cv::Mat& scene_bgr, const FrameLabels& label
   ++d.frames;
 }
 
-fs::path EpisodeWriter::finish(bool success) {
+fs::path EpisodeWriter::finish(bool success, const std::map<std::string, std::string>& extra_files) {
   Impl& d = *impl_;
   if (d.finished) throw std::logic_error("EpisodeWriter::finish called twice");
   if (d.frames == 0) throw std::runtime_error("EpisodeWriter: an episode needs at least one frame");
+  for (const auto& [name, text] : extra_files) {
+    if (name == "scene.mp4" || name == "wrist.mp4" || name == "frames.csv" || name == "episode.json" ||
+        name.empty() || name.find('/') != std::string::npos || name[0] == '.') {
+      throw std::invalid_argument("EpisodeWriter: '" + name + "' cannot be an extra file of an episode");
+    }
+  }
   d.scene.release();
   d.wrist.release();
   d.episode.success = success;
   common::write_text_atomically(d.temp / "frames.csv", d.csv);
+  for (const auto& [name, text] : extra_files) common::write_text_atomically(d.temp / name, text);
+  d.episode.files.clear();
+  for (const auto& e : fs::directory_iterator(d.temp)) {
+    if (e.is_regular_file()) d.episode.files[e.path().filename().string()] = digest_file(e.path());
+  }
   common::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
+  // Every file on disk before the folder's rename: a power loss leaves the episode whole or absent.
+  for (const auto& e : fs::directory_iterator(d.temp)) common::sync_path(e.path());
+  common::sync_path(d.temp);
   if (d.index) {
     const fs::path target = d.episodes / episode_folder_name(*d.index);
     if (fs::exists(target)) {
@@ -152,6 +166,7 @@ fs::path EpisodeWriter::finish(bool success) {
     std::error_code ec;
     fs::rename(d.temp, target, ec);
     if (ec) throw std::runtime_error("EpisodeWriter: cannot move the episode to '" + target.string() + "': " + ec.message());
+    common::sync_path(d.episodes);
     d.finished = true;
     return target;
   }
@@ -162,6 +177,7 @@ fs::path EpisodeWriter::finish(bool success) {
     if (fs::exists(target)) continue;
     fs::rename(d.temp, target, ec);
     if (!ec) {
+      common::sync_path(d.episodes);
       d.finished = true;
       return target;
     }

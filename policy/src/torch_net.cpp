@@ -114,9 +114,7 @@ void save_checkpoint(const fs::path& file, PolicyNet& net, torch::optim::Optimiz
     fs::remove(temp, ec);
     throw std::runtime_error("cannot write checkpoint '" + file.string() + "': " + e.what());
   }
-  std::error_code ec;
-  fs::rename(temp, file, ec);
-  if (ec) throw std::runtime_error("cannot write checkpoint '" + file.string() + "': " + ec.message());
+  common::commit_file(temp, file);  // synced: a power loss leaves the previous checkpoint or this one
 }
 
 std::string read_checkpoint_state(const fs::path& file) {

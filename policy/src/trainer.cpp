@@ -311,6 +311,39 @@ void write_model_files(const fs::path& dir, PolicyNet& net, const ModelInfo& inf
   common::write_text_atomically(dir / "model.json", model_info_json(info));
 }
 
+// The caller's configuration and the data set's identity, as a fresh run records them.
+json request_json(const PolicyConfig& cfg, const Dataset& data) {
+  PolicyConfig c = cfg;
+  c.threads = 0;
+  json heads = json::array();
+  for (const auto& h : data.heads) heads.push_back({{"name", h.name}, {"classes", h.classes}});
+  return {{"config", config_to_json(c)}, {"epochs_asked", cfg.epochs},
+          {"data", {{"root", fs::absolute(data.root).lexically_normal().string()}, {"format", data.format},
+                    {"samples", data.samples.size()}, {"heads", heads}}}};
+}
+
+void notify(const TrainCallback& progress, const std::string& text) {
+  if (!progress) return;
+  TrainProgress p;
+  p.stage = TrainProgress::Stage::kNotice;
+  p.notice = text;
+  progress(p);
+}
+
+// Whether `work` holds the checkpoint of an interrupted run of `request`.
+bool interrupted_run_matches(const fs::path& work, const json& request, const TrainCallback& progress) {
+  const fs::path checkpoint = work / "checkpoint.pt";
+  if (!fs::is_regular_file(checkpoint)) return false;
+  try {
+    const json state = json::parse(detail::read_checkpoint_state(checkpoint));
+    if (state.value("request", json()) == request) return true;
+    notify(progress, "'" + work.string() + "' holds an interrupted run of another configuration or data set; starting over");
+  } catch (const std::exception& e) {
+    notify(progress, "'" + checkpoint.string() + "' is unreadable (" + e.what() + "); starting over");
+  }
+  return false;
+}
+
 }  // namespace
 
 namespace torch_backend {
@@ -325,6 +358,15 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   // ---- resume: the checkpoint's configuration, the caller's epochs and threads ----
   json state;
   fs::path checkpoint;
+  // What this run was asked for (threads aside, which change no weight): a rerun of the same
+  // command after a crash finds it in the interrupted run's checkpoint and resumes.
+  const json request = request_json(cfg_in, all_data);
+  const bool same_command = !resume && parallel.world_size == 1 && interrupted_run_matches(work, request, progress);
+  if (same_command) {
+    notify(progress, "resuming the interrupted run in '" + work.string() +
+                         "' (same configuration and data; delete it to start over)");
+    resume = true;
+  }
   if (resume) {
     for (const fs::path& dir : {work, out}) {
       if (fs::is_regular_file(dir / "checkpoint.pt")) { checkpoint = dir / "checkpoint.pt"; break; }
@@ -338,7 +380,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
     } catch (const json::exception& e) {
       throw std::runtime_error("'" + checkpoint.string() + "': malformed training state: " + e.what());
     }
-    cfg.epochs = cfg_in.epochs > 0 ? cfg_in.epochs : cfg.epochs;
+    if (!same_command) cfg.epochs = cfg_in.epochs > 0 ? cfg_in.epochs : cfg.epochs;  // else as resolved then
     cfg.threads = cfg_in.threads;
   }
   cfg.input_size = cfg.effective_input_size(all_data.native_side);  // recorded resolved
@@ -451,17 +493,22 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   int start = 0;
   double best_val = std::numeric_limits<double>::infinity();
   int bad_epochs = 0;
+  bool nothing_left = false;  // a resumed run whose checkpoint holds every epoch
   if (resume) {
     detail::load_checkpoint(checkpoint, net, optimizer.get());
     start = state.at("epoch").get<int>();
     for (const auto& m : state.at("history")) result.history.push_back(epoch_from_json(m));
     best_val = state.at("best_val_loss").is_null() ? best_val : state.at("best_val_loss").get<double>();
     bad_epochs = state.at("bad_epochs").get<int>();
-    if (state.at("early_stopped").get<bool>()) {
+    // The same command, killed after its last epoch's checkpoint: only the model is left to write.
+    const bool trained = state.at("early_stopped").get<bool>() || start >= cfg.epochs;
+    if (same_command && trained) {
+      result.early_stopped = state.at("early_stopped").get<bool>();
+      nothing_left = true;
+    } else if (state.at("early_stopped").get<bool>()) {
       throw std::runtime_error("'" + checkpoint.string() + "' stopped early at epoch " + std::to_string(start) +
                                "; there is nothing to resume");
-    }
-    if (start >= cfg.epochs) {
+    } else if (start >= cfg.epochs) {
       throw std::runtime_error("'" + checkpoint.string() + "' has " + std::to_string(start) +
                                " epochs already; ask for more with --epochs");
     }
@@ -482,7 +529,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
 
   try {
     PassResult val;
-    for (int epoch = start + 1; epoch <= cfg.epochs; ++epoch) {
+    for (int epoch = start + 1; !nothing_left && epoch <= cfg.epochs; ++epoch) {
       const auto t0 = std::chrono::steady_clock::now();
       const double lr = learning_rate(cfg, epoch - 1);
       for (auto& g : optimizer->param_groups()) g.options().set_lr(lr);
@@ -601,6 +648,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
       s["best_val_loss"] = std::isfinite(best_val) ? json(best_val) : json(nullptr);
       s["bad_epochs"] = bad_epochs;
       s["early_stopped"] = result.early_stopped;
+      s["request"] = request;
       if (dp.leader()) {
         detail::save_checkpoint(work / "checkpoint.pt", net, optimizer.get(), s.dump());
         checkpoint_written = true;

@@ -16,7 +16,7 @@ struct TrainingEntryPoints {
                        const TrainCallback&, const DataParallelConfig&);
   void (*export_checkpoint)(const std::filesystem::path&, const std::filesystem::path&);
 };
-inline constexpr int kTrainingAbiVersion = 2;
+inline constexpr int kTrainingAbiVersion = 3;
 
 /// The module's entry points: those of a module the process already links (tests, benchmarks,
 /// programs that link vbc::policy_torch), else the module loaded from, in order,

@@ -13,6 +13,7 @@
 #include "vbc/app/io/calibration_io.hpp"
 #include "vbc/app/io/dataset_summary.hpp"
 #include "vbc/app/io/robomimic_file.hpp"
+#include "vbc/policy/verify_dataset.hpp"
 
 namespace vbc::app {
 namespace {
@@ -23,6 +24,12 @@ using nlohmann::json;
 struct InfoOptions {
   fs::path dataset;
   std::string json;
+};
+
+struct VerifyOptions {
+  fs::path dataset;
+  std::string json;
+  bool clean = false;
 };
 
 struct ExportOptions {
@@ -74,6 +81,34 @@ int run_info(const InfoOptions& o) {
   return kExitOk;
 }
 
+int run_verify(const VerifyOptions& o) {
+  std::unique_ptr<ProgressBar> bar;
+  const policy::DatasetCheck c = policy::verify_episode_dataset(o.dataset, [&](std::size_t done, std::size_t total) {
+    if (!bar) bar = std::make_unique<ProgressBar>("verify", total);
+    bar->advance(1);
+    if (done == total) bar.reset();
+  });
+  bar.reset();
+  const std::size_t cleaned = o.clean ? policy::remove_interrupted_writes(o.dataset) : 0;
+  json interrupted = json::array();
+  for (const auto& p : c.interrupted) interrupted.push_back(p.string());
+  const json report = {{"dataset", o.dataset.string()}, {"ok", c.ok()}, {"episodes", c.episodes},
+                       {"frames", c.frames}, {"seeds", c.seeds}, {"problems", c.problems},
+                       {"interrupted_writes", interrupted}, {"removed_interrupted_writes", cleaned}};
+  if (!o.json.empty()) write_json_report(report, o.json);
+  if (o.json != "-") {
+    for (const auto& p : c.problems) std::fprintf(stderr, "problem: %s\n", p.c_str());
+    std::printf("dataset verify %s: %s: %zu episodes, %zu frames, %zu problem(s)", o.dataset.string().c_str(),
+                c.ok() ? "ok" : "FAILED", c.episodes, c.frames, c.problems.size());
+    if (!c.interrupted.empty()) {
+      std::printf("; %zu unfinished episode folder(s) of an interrupted run%s", c.interrupted.size(),
+                  o.clean ? (", " + std::to_string(cleaned) + " removed").c_str() : " (--clean removes them)");
+    }
+    std::printf("\n");
+  }
+  return c.ok() ? kExitOk : kExitFailure;
+}
+
 int run_export(const ExportOptions& o) {
   RobomimicExportOptions options;
   options.valid_ratio = o.valid_ratio;
@@ -121,6 +156,16 @@ void add_dataset_command(CLI::App& root, CommandBody& body) {
   c->add_option("dataset", info->dataset, "episode dataset folder (vbc collect's)")->required()->check(CLI::ExistingDirectory);
   c->add_option("--json", info->json, "write the counts as JSON to FILE ('-' = stdout)");
   c->callback([info, &body] { body = [info] { return run_info(*info); }; });
+
+  auto ve = std::make_shared<VerifyOptions>();
+  c = cmd->add_subcommand("verify", "Check that an episode dataset is whole: every file loads and matches its recorded "
+                                    "size and CRC-32, videos hold one frame per frames.csv row");
+  c->add_option("dataset", ve->dataset, "episode dataset folder")->required()->check(CLI::ExistingDirectory);
+  c->add_flag("--clean", ve->clean, "remove the unfinished episode folders of writers that no longer run");
+  c->add_option("--json", ve->json, "write the result as JSON to FILE ('-' = stdout)");
+  c->footer("Exit code 0 when the dataset verifies, 1 with a line per problem otherwise. What a killed "
+            "vbc collect or vbc sim --record leaves is a dataset that verifies; their rerun completes it.");
+  c->callback([ve, &body] { body = [ve] { return run_verify(*ve); }; });
 
   auto ex = std::make_shared<ExportOptions>();
   c = cmd->add_subcommand("export", "Write an episode dataset as a robomimic HDF5 file (one demo per episode)");

@@ -55,6 +55,10 @@ int run_train(const TrainOptions& o) {
   auto progress = [&](const policy::TrainProgress& p) {
     if (!leader) return;  // one progress display, rank 0's
     using Stage = policy::TrainProgress::Stage;
+    if (p.stage == Stage::kNotice) {
+      spdlog::info("train: {}", p.notice);
+      return;
+    }
     if (p.stage == Stage::kDecoding) {
       if (p.done <= shown) return;
       if (!bar) bar = std::make_unique<ProgressBar>("decode", p.total);

@@ -10,10 +10,12 @@
 #include <visp3/core/vpVelocityTwistMatrix.h>
 
 #include "vbc/app/io/scene_sampling.hpp"
+#include "vbc/app/loop/evaluation_report.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
 #include "vbc/app/loop/learned_policy.hpp"
 #include "vbc/app/loop/noisy_encoders.hpp"
 #include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/loop/recorded_results.hpp"
 #include "vbc/app/loop/scripted_policy.hpp"
 #include "vbc/common/atomic_file.hpp"
 #include "vbc/control/phase.hpp"
@@ -456,7 +458,11 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   }
   result.success = all && result.arm_clear && !result.stalled;
   result.policy_stats = policy.episode_stats();
-  if (writer) writer->finish(result.success);
+  if (writer) {
+    // The report's record beside the frames: a rerun of the same `sim --record` reuses it.
+    writer->finish(result.success,
+                   {{kResultFile, result_file_text(report_meta(sc, policy, m.options.faults), episode_record(result))}});
+  }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.resident_mib = process_resident_mib();

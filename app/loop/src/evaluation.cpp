@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <sched.h>
+#include <sys/prctl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,9 @@
 
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/expert_policy.hpp"
+#include "vbc/app/loop/recorded_results.hpp"
+#include "vbc/app/loop/stage_profile.hpp"
+#include "vbc/policy/verify_dataset.hpp"
 #include "vbc/policy/dataset.hpp"
 
 namespace vbc::app {
@@ -47,8 +51,16 @@ ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& 
   }
   EpisodeRunner runner(scenario, spec.run);
   const bool record = !spec.run.record_dir.empty();
+  const ReportMeta meta = report_meta(scenario, *policy, spec.run.faults);
+  const auto recorded = record ? recorded_episodes(spec.run.record_dir) : std::map<std::uint64_t, RecordedEpisode>{};
   for (const std::size_t i : mine) {
     const std::uint64_t seed = spec.seeds[i];
+    if (const auto kept = reusable_record(recorded, seed, meta)) {
+      // Recorded by an earlier, interrupted run of the same command: its record stands.
+      emit(*kept, json{{"seed", seed}, {"wall_time_s", 0.0}, {"resident_mib", process_resident_mib()},
+                       {"open_files", process_open_files()}, {"reused", true}});
+      continue;
+    }
     std::optional<int> index;
     if (record) index = *spec.first_index + static_cast<int>(i);
     const EpisodeResult r = runner.run(*policy, seed, index);
@@ -59,7 +71,7 @@ ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& 
   }
   policy->finish_run();
   runner.finish();
-  return report_meta(scenario, *policy, spec.run.faults);
+  return meta;
 }
 
 void write_all(int fd, const std::string& text) {
@@ -119,7 +131,12 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
   if (spec.jobs > 1 && !spec.run.video.empty()) {
     throw std::invalid_argument("--video writes one video of all episodes in order: it needs --jobs 1");
   }
-  if (!spec.run.record_dir.empty() && !spec.first_index) spec.first_index = policy::next_episode_index(spec.run.record_dir);
+  if (!spec.run.record_dir.empty()) {
+    if (const std::size_t n = policy::remove_interrupted_writes(spec.run.record_dir)) {
+      spdlog::info("removed {} unfinished episode(s) of an interrupted run from {}", n, spec.run.record_dir.string());
+    }
+    if (!spec.first_index) spec.first_index = policy::next_episode_index(spec.run.record_dir);
+  }
   const int jobs = std::min<int>(spec.jobs, std::max<std::size_t>(1, spec.seeds.size()));
   const auto wall0 = std::chrono::steady_clock::now();
   const auto bar = start_progress(progress, "sim", spec.seeds.size());
@@ -147,6 +164,7 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
         stop_workers(workers);
         throw std::runtime_error(std::string("--jobs: cannot create a pipe: ") + std::strerror(errno));
       }
+      const pid_t parent = ::getpid();
       const pid_t pid = ::fork();
       if (pid < 0) {
         ::close(fds[0]);
@@ -155,6 +173,10 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
         throw std::runtime_error(std::string("--jobs: cannot start a worker: ") + std::strerror(errno));
       }
       if (pid == 0) {
+        // A worker dies with its parent (a killed `vbc sim`): none goes on writing episodes
+        // that the rerun of the command records as well.
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) ::_exit(3);
         ::close(fds[0]);
         for (int k = 0; k < j; ++k) ::close(workers[std::size_t(k)].fd);
         worker_main(spec, mine, fds[1]);

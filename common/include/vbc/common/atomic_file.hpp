@@ -36,9 +36,14 @@ class AtomicFile {
 /// the extension, like cv::imwrite, still see it): "out.png" -> "out.tmp-<pid>.png".
 std::filesystem::path temporary_sibling(const std::filesystem::path& target);
 
-/// Renames `temp` onto `target` (same file system; target's folder must exist).
+/// Renames `temp` onto `target` (same file system; target's folder must exist), durably: the
+/// file's data reach the disk before the rename and the rename before it returns (fsync of
+/// the file, then of the folder), so a power loss leaves the old file or the new one, whole.
 /// @throws std::runtime_error naming both paths.
 void commit_file(const std::filesystem::path& temp, const std::filesystem::path& target);
+
+/// fsync of a file or a folder. @throws std::runtime_error naming it.
+void sync_path(const std::filesystem::path& path);
 
 /// Writes `text` whole to `file` (through AtomicFile). @throws std::runtime_error on failure.
 void write_text_atomically(const std::filesystem::path& file, const std::string& text);

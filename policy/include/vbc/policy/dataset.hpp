@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,18 @@ struct EpisodeObject {
   std::string class_name;
 };
 
+/// Size and CRC-32 (zlib's) of a file: what `vbc dataset verify` checks an episode's files
+/// against. An integrity check against torn or truncated writes, not a cryptographic hash.
+struct FileDigest {
+  std::uint64_t bytes = 0;
+  std::uint32_t crc32 = 0;
+  bool operator==(const FileDigest& o) const { return bytes == o.bytes && crc32 == o.crc32; }
+  bool operator!=(const FileDigest& o) const { return !(*this == o); }
+};
+
+/// The digest of a file's contents. @throws std::runtime_error when it cannot be read.
+FileDigest digest_file(const std::filesystem::path& file);
+
 /// `episode.json`.
 struct EpisodeInfo {
   std::uint64_t seed = 0;
@@ -76,6 +89,9 @@ struct EpisodeInfo {
   bool success = false;
   std::vector<EpisodeObject> objects;
   CameraSpec camera;  ///< the scene camera of this episode
+  /// The digest of every other file of the episode folder, by name (written by EpisodeWriter;
+  /// empty in episodes of earlier versions, which verify then checks by decoding alone).
+  std::map<std::string, FileDigest> files;
 };
 
 /// Where a sample's pixels are and what its labels are.

@@ -7,8 +7,10 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -37,10 +39,12 @@ class EpisodeWriter {
   void add_frame(const cv::Mat& scene_bgr, const FrameLabels& labels,
                  const cv::Mat& wrist_bgr = cv::Mat());
 
-  /// Writes frames.csv and episode.json (with `success`), closes the videos and renames the
-  /// folder into place. @returns the episode folder. @throws std::runtime_error with no
-  /// frames, on a write error, or when the given index is already taken.
-  std::filesystem::path finish(bool success);
+  /// Writes frames.csv, the `extra_files` (name -> contents, e.g. the simulator's result.json)
+  /// and episode.json (with `success` and the digest of every other file), closes the videos,
+  /// syncs everything to disk and renames the folder into place. @returns the episode folder.
+  /// @throws std::runtime_error with no frames, on a write error, or when the given index is
+  /// already taken; std::invalid_argument for an extra file named like one of the episode's.
+  std::filesystem::path finish(bool success, const std::map<std::string, std::string>& extra_files = {});
 
   /// Frames added so far.
   std::size_t frames() const;

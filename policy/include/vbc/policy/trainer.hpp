@@ -31,7 +31,9 @@ struct EpochMetrics {
 
 /// What the progress callback sees.
 struct TrainProgress {
-  enum class Stage { kDecoding, kTraining, kEpochEnd };
+  /// kNotice: `notice` says something the user should know (an interrupted run resumed, or
+  /// discarded), before any other stage.
+  enum class Stage { kDecoding, kTraining, kEpochEnd, kNotice };
   Stage stage = Stage::kDecoding;
   int epoch = 0;            ///< 1-based, kTraining and kEpochEnd
   int epochs = 0;
@@ -40,6 +42,7 @@ struct TrainProgress {
   double loss = 0.0;        ///< running mean training loss of the epoch
   double accuracy = 0.0;    ///< running training accuracy of the first head
   const EpochMetrics* metrics = nullptr;  ///< kEpochEnd only
+  std::string notice;                     ///< kNotice only
 };
 using TrainCallback = std::function<void(const TrainProgress&)>;
 
