@@ -1,5 +1,7 @@
 #include "vbc/policy/episode_writer.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +31,15 @@ struct EpisodeWriter::Impl {
   std::size_t frames = 0;
   bool finished = false;
   std::optional<int> index;  // episodes/<index>, or the next free one
+  // An flock on the temporary folder while this writer lives: the kernel drops it when the
+  // process dies, however it dies, so remove_interrupted_writes tells a killed writer's
+  // folder from a running one's (a PID may be a zombie's or reused).
+  int lock_fd = -1;
+
+  void unlock() {
+    if (lock_fd >= 0) ::close(lock_fd);
+    lock_fd = -1;
+  }
 
   cv::VideoWriter open(const std::string& name, cv::Size size) {
     cv::VideoWriter w;
@@ -90,10 +101,19 @@ EpisodeWriter::EpisodeWriter(const fs::path& root, const DatasetInfo& info, Epis
   impl_->temp = impl_->episodes / (".episode.tmp-" + std::to_string(::getpid()) + "-" +
                                    std::to_string(reinterpret_cast<std::uintptr_t>(impl_.get())));
   fs::create_directories(impl_->temp);
+  impl_->lock_fd = ::open(impl_->temp.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (impl_->lock_fd < 0 || ::flock(impl_->lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    impl_->unlock();
+    std::error_code ec;
+    fs::remove_all(impl_->temp, ec);
+    throw std::runtime_error("EpisodeWriter: cannot lock '" + impl_->temp.string() + "'");
+  }
 }
 
 EpisodeWriter::~EpisodeWriter() {
-  if (!impl_ || impl_->finished) return;
+  if (!impl_) return;
+  impl_->unlock();
+  if (impl_->finished) return;
   impl_->scene.release();
   impl_->wrist.release();
   std::error_code ec;

@@ -1,10 +1,11 @@
 // verify_episode_dataset and remove_interrupted_writes (verify_dataset.hpp).
 #include "vbc/policy/verify_dataset.hpp"
 
-#include <signal.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <map>
 #include <stdexcept>
 #include <system_error>
@@ -40,6 +41,16 @@ Decoded decode_video(const fs::path& file) {
     ++d.frames;
   }
   return d;
+}
+
+// A temporary folder no live writer holds: a running EpisodeWriter keeps an flock on its
+// folder, which the kernel drops when the process dies, however it dies.
+bool abandoned(const fs::path& temp) {
+  const int fd = ::open(temp.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  ::close(fd);  // releases the lock just taken
+  return free;
 }
 
 bool is_class(const std::vector<std::string>& classes, const std::string& name) {
@@ -131,7 +142,9 @@ DatasetCheck verify_episode_dataset(const fs::path& root, const std::function<vo
   }
   if (fs::is_directory(root / "episodes")) {
     for (const auto& e : fs::directory_iterator(root / "episodes")) {
-      if (e.path().filename().string().rfind(kTempPrefix, 0) == 0) check.interrupted.push_back(e.path());
+      if (e.path().filename().string().rfind(kTempPrefix, 0) == 0 && abandoned(e.path())) {
+        check.interrupted.push_back(e.path());
+      }
     }
     std::sort(check.interrupted.begin(), check.interrupted.end());
   }
@@ -152,19 +165,10 @@ std::size_t remove_interrupted_writes(const fs::path& root) {
   for (const auto& e : fs::directory_iterator(episodes)) {
     const std::string name = e.path().filename().string();
     if (name.rfind(kTempPrefix, 0) != 0) continue;
-    // ".episode.tmp-<pid>-<n>": gone only when that process is (kill 0 tests it).
-    const std::string rest = name.substr(std::string(kTempPrefix).size());
-    long pid = 0;
-    try {
-      pid = std::stol(rest.substr(0, rest.find('-')));
-    } catch (const std::exception&) {
-      continue;
-    }
-    if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH)) {
-      std::error_code ec;
-      fs::remove_all(e.path(), ec);
-      if (!ec) ++removed;
-    }
+    if (!abandoned(e.path())) continue;
+    std::error_code ec;
+    fs::remove_all(e.path(), ec);
+    if (!ec) ++removed;
   }
   return removed;
 }

@@ -18,8 +18,9 @@ struct DatasetCheck {
   std::vector<std::uint64_t> seeds;  ///< the episodes' seeds, in folder order
   /// What is wrong, one line each, naming the file: an empty list means the dataset verifies.
   std::vector<std::string> problems;
-  /// Temporary folders of writers that did not finish (a killed process); not part of the
-  /// dataset, removed by remove_interrupted_writes.
+  /// Temporary folders of writers that did not finish and no longer run (a killed process);
+  /// not part of the dataset, removed by remove_interrupted_writes. A running writer's folder
+  /// is not listed.
   std::vector<std::filesystem::path> interrupted;
   bool ok() const { return problems.empty(); }
 };
@@ -32,8 +33,9 @@ struct DatasetCheck {
 DatasetCheck verify_episode_dataset(const std::filesystem::path& root,
                                     const std::function<void(std::size_t, std::size_t)>& progress = {});
 
-/// Removes the temporary episode folders of writers whose process no longer runs on this
-/// machine (a killed collection); those of running writers stay. @returns how many went.
+/// Removes the temporary episode folders of writers that no longer run (a killed collection):
+/// a running EpisodeWriter holds an flock on its folder, which the kernel releases when its
+/// process dies, however it dies. Running writers' folders stay. @returns how many went.
 std::size_t remove_interrupted_writes(const std::filesystem::path& root);
 
 }  // namespace vbc::policy
