@@ -1,4 +1,6 @@
 // dataset.json and episode.json of the episode dataset (DESIGN.md "File formats").
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <stdexcept>
 
@@ -133,18 +135,14 @@ EpisodeInfo read_episode_info(const fs::path& file) {
       const std::string crc = field<std::string>(it.value(), "crc32", file);
       FileDigest d;
       d.bytes = field<std::uint64_t>(it.value(), "bytes", file);
-      std::size_t used = 0;
-      unsigned long value = 0;
-      try {
-        value = std::stoul(crc, &used, 16);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (crc.size() != 8 || used != crc.size()) {
+      const bool hex = crc.size() == 8 && std::all_of(crc.begin(), crc.end(), [](char c) {
+        return std::isxdigit(static_cast<unsigned char>(c)) != 0;
+      });
+      if (!hex) {
         throw std::runtime_error("'" + file.string() + "': files." + it.key() + ".crc32 = '" + crc +
                                  "': 8 hexadecimal digits expected");
       }
-      d.crc32 = static_cast<std::uint32_t>(value);
+      d.crc32 = static_cast<std::uint32_t>(std::stoul(crc, nullptr, 16));
       info.files[it.key()] = d;
     }
   }

@@ -23,3 +23,5 @@ add_dependencies(test_e2e_sim_faults vbc)
 # The kill harness of crash-safe files (issue 14): 3 x VBC_KILL_COUNT (default 20) kills.
 vbc_add_gtest(e2e kill_resume LIBS vbc::policy yaml-cpp nlohmann_json::nlohmann_json LABELS integration slow TIMEOUT 5400)
 add_dependencies(test_e2e_kill_resume vbc)
+vbc_add_gtest(e2e sim_record LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+add_dependencies(test_e2e_sim_record vbc)

@@ -1,6 +1,7 @@
 # Tests that train or use the LibTorch twin link the training module, vbc::policy_torch; the
 # others link vbc::policy alone, as vbc does.
 vbc_add_gtest(policy dataset LIBS vbc::policy LABELS unit)
+vbc_add_gtest(policy verify_dataset LIBS vbc::policy LABELS unit)
 vbc_add_gtest(policy preprocess LIBS vbc::policy LABELS unit)
 vbc_add_gtest(policy model LIBS vbc::policy_torch LABELS unit)
 vbc_add_gtest(policy train LIBS vbc::policy_torch nlohmann_json::nlohmann_json LABELS unit)

@@ -172,6 +172,63 @@ TEST(Train, ResumeContinuesBitForBit) {
   EXPECT_EQ(train(data, more, dir.path / "resumed", true).history.size(), 4U);
 }
 
+// The same call again after an interruption (the same command rerun after a crash) resumes
+// from the checkpoint, bit for bit; another configuration starts over, and says so.
+TEST(Train, TheSameRunAgainAfterAnInterruptionResumes) {
+  TempDir dir("train_same_command");
+  testing::write_shape_folder(dir.path / "data", 20, 32, 5);
+  const Dataset data = read_image_folder(dir.path / "data");
+  PolicyConfig cfg = testing::small_fast_config();
+  cfg.epochs = 3;
+  cfg.batch = 16;
+  cfg.threads = 1;
+  const TrainResult straight = train(data, cfg, dir.path / "straight", false);
+
+  struct Interrupt {};
+  std::vector<std::string> notices;
+  int first_epoch = 0;
+  auto watch = [&](const TrainProgress& p) {
+    if (p.stage == TrainProgress::Stage::kNotice) notices.push_back(p.notice);
+    if (p.stage == TrainProgress::Stage::kTraining && first_epoch == 0) first_epoch = p.epoch;
+  };
+  auto stop_at = [&](int epoch) {
+    return [&, epoch](const TrainProgress& p) {
+      watch(p);
+      if (p.stage == TrainProgress::Stage::kEpochEnd && p.epoch == epoch) throw Interrupt{};
+    };
+  };
+  EXPECT_THROW(train(data, cfg, dir.path / "model", false, stop_at(2)), Interrupt);
+  notices.clear();
+  first_epoch = 0;
+  const TrainResult resumed = train(data, cfg, dir.path / "model", false, watch);
+  ASSERT_EQ(notices.size(), 1U);
+  EXPECT_THAT(notices[0], HasSubstr("resuming the interrupted run"));
+  EXPECT_EQ(first_epoch, 3);  // epochs 1 and 2 came from the checkpoint
+  ASSERT_EQ(resumed.history.size(), 3U);
+  EXPECT_EQ(resumed.history[2].train_loss, straight.history[2].train_loss);
+  EXPECT_EQ(file_bytes(dir.path / "model" / "model.onnx"), file_bytes(dir.path / "straight" / "model.onnx"));
+  EXPECT_FALSE(fs::exists(dir.path / "model.partial"));
+
+  // Killed after the last epoch's checkpoint, before the model was written: only that is left.
+  EXPECT_THROW(train(data, cfg, dir.path / "late", false, stop_at(3)), Interrupt);
+  notices.clear();
+  first_epoch = 0;
+  train(data, cfg, dir.path / "late", false, watch);
+  EXPECT_EQ(first_epoch, 0);  // no epoch trained again
+  EXPECT_EQ(file_bytes(dir.path / "late" / "model.onnx"), file_bytes(dir.path / "straight" / "model.onnx"));
+
+  // Another learning rate is another run: the checkpoint is not used.
+  EXPECT_THROW(train(data, cfg, dir.path / "changed", false, stop_at(2)), Interrupt);
+  notices.clear();
+  first_epoch = 0;
+  PolicyConfig other = cfg;
+  other.lr = cfg.lr / 2;
+  train(data, other, dir.path / "changed", false, watch);
+  ASSERT_EQ(notices.size(), 1U);
+  EXPECT_THAT(notices[0], HasSubstr("another configuration or data set; starting over"));
+  EXPECT_EQ(first_epoch, 1);
+}
+
 TEST(Train, BadInputLeavesNoPartialModel) {
   TempDir dir("train_bad");
   testing::write_shape_folder(dir.path / "data", 4, 32, 5);

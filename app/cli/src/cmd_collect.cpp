@@ -20,6 +20,7 @@
 #include "vbc/app/loop/shard.hpp"
 #include "vbc/policy/dataset.hpp"
 #include "vbc/policy/dataset_merge.hpp"
+#include "vbc/policy/verify_dataset.hpp"
 
 namespace vbc::app {
 namespace {
@@ -82,6 +83,7 @@ int run_collect(const CollectOptions& o) {
   spec.jobs = o.jobs > 0 ? o.jobs : default_jobs(shard);
   if (spec.jobs > 1 && todo.size() > 1) spdlog::info("collect: {} worker processes", spec.jobs);
   const EvaluationResult run = todo.empty() ? EvaluationResult{} : run_evaluation(spec, terminal_progress());
+  if (todo.empty()) policy::remove_interrupted_writes(o.out);  // what a killed run left
   nlohmann::json detail = nlohmann::json::array();
   int successes = 0;
   for (const nlohmann::json& r : run.records) {

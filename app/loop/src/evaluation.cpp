@@ -249,6 +249,8 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
     result.meta = meta_from_json(*meta);
   }
   bar->finish();
+  // Again at the end: a writer of the killed run may have been still dying at the start.
+  if (!spec.run.record_dir.empty()) policy::remove_interrupted_writes(spec.run.record_dir);
   sort_by_seed(result.records);
   sort_by_seed(result.timings);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
