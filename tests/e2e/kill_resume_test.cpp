@@ -167,19 +167,25 @@ class KillResume : public ::testing::Test {
     const auto r = test::run_command(command(reference));
     ASSERT_TRUE(ran_to_the_end(r.exit_code)) << r.output;
     const double duration = std::chrono::duration<double>(Clock::now() - t0).count();
+    // Moments over the whole run; a run that ends before its moment (the machine was quicker
+    // than for the reference) is not a kill: another moment is drawn, until `kills_` kills.
     std::uniform_real_distribution<double> moment(0.0, duration);
     json rows = json::array();
-    int passed = 0, before_end = 0;
-    for (int k = 0; k < kills_; ++k) {
+    int passed = 0, killed = 0, attempts = 0;
+    while (killed < kills_ && attempts < 3 * kills_) {
+      const int k = attempts++;
       const fs::path target = dir_ / (name + "_" + std::to_string(k));
       const double at = moment(rng_);
       const pid_t pid = spawn(command(target));
-      const bool ended = ended_within(pid, at);
-      if (!ended) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, nullptr, 0);
-        ++before_end;
+      if (ended_within(pid, at)) {
+        rows.push_back({{"attempt", k}, {"at_s", at}, {"killed", false}});
+        fs::remove_all(target);
+        fs::remove_all(target.string() + ".partial");
+        continue;
       }
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+      ++killed;
       std::string problem;
       if (!no_process_left(target.string())) problem = "a process of the killed command still runs";
       if (problem.empty()) problem = check(target, false);
@@ -189,17 +195,18 @@ class KillResume : public ::testing::Test {
         if (!ran_to_the_end(rerun.exit_code)) problem = "the rerun failed: " + rerun.output.substr(0, 400);
       }
       if (problem.empty()) problem = check(target, true);
-      rows.push_back({{"kill", k}, {"at_s", at}, {"killed", !ended}, {"files_after_kill", after_kill.empty() ? "ok" : after_kill},
+      rows.push_back({{"attempt", k}, {"at_s", at}, {"killed", true}, {"files_after_kill", after_kill.empty() ? "ok" : after_kill},
                       {"resumed", problem.empty() ? "ok" : problem}});
       EXPECT_EQ(problem, "") << name << " kill " << k << " at " << at << " s";
       passed += problem.empty() ? 1 : 0;
       fs::remove_all(target);
       fs::remove_all(target.string() + ".partial");
     }
-    table_[name] = {{"kills", kills_}, {"passed", passed}, {"killed_before_the_end", before_end},
+    EXPECT_EQ(killed, kills_) << name << ": the runs kept ending before their moment";
+    table_[name] = {{"kills", killed}, {"passed", passed}, {"runs_that_ended_first", attempts - killed},
                     {"reference_s", duration}, {"rows", rows}};
-    std::printf("%s: %d of %d kills verified and resumed (%d landed before the run's end, reference %.1f s)\n",
-                name.c_str(), passed, kills_, before_end, duration);
+    std::printf("%s: %d of %d kills verified and resumed (%d more runs ended before their moment; reference %.1f s)\n",
+                name.c_str(), passed, killed, attempts - killed, duration);
   }
 
   fs::path dir_;
