@@ -67,6 +67,19 @@ TEST_F(SimFaultsCli, FaultsComeFromTheSeedAndCommandsStayWithinTheLimits) {
   EXPECT_GT(one["worst_command"]["max_acceleration_rad_s2"].get<double>(), 0.0);
 }
 
+// Under blur and noise the scene camera of seed 7300 cannot decode the red box's tag at the
+// start. The expert used to try it at once, without a pose, fail three times in a few ticks and
+// give it up; it now handles the objects it has found and waits for the scene camera to find
+// the rest (the learned policy did so already).
+TEST_F(SimFaultsCli, TheExpertWaitsForAnObjectTheSceneCameraHasNotFoundYet) {
+  const fs::path out = dir_ / "blur.json";
+  const auto r = run_command(vbc() + " sim --policy expert --seed 7300 --episodes 1 --faults blur=3,noise=4 --json " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json report = json::parse(std::ifstream(out));
+  for (const json& p : report["episodes_detail"][0]["placed"]) EXPECT_TRUE(p["correct"].get<bool>()) << p.dump();
+}
+
 TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {
   const auto r = run_command(vbc() + " sim --scenario " + (dir_ / "short.yaml").string() +
                              " --policy expert --faults drop=1.5");

@@ -112,6 +112,8 @@ struct ExpertPolicy::Episode {
   std::vector<std::pair<perception::TagDetection, vpHomogeneousMatrix>> scene_tags;  // b_M_t
   int target = -1;
   bool object_over = false;
+  bool dropped = false;  // the target fell from the gripper: chosen again once seen again
+  bool waiting = false;  // every object left is one the scene camera has not found (yet)
   bool finished = false;
   int attempts = 0;
   Phase phase = Phase::kApproach;
@@ -299,6 +301,11 @@ Action ExpertPolicy::decide(const Observation& obs) {
     }
     if (ep.ticks == 0) ep.homing->set_home(arm->q());
     ++ep.ticks;
+    // Whether the scene camera has given object i's pose: the skill's approach starts from it.
+    auto known = [&](std::size_t i) {
+      const sim::TagConfig& tag = truth.objects[i].config.tag;
+      return std::any_of(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) { return same_tag(e.first, tag); });
+    };
 
     // Phase (ground truth: held, dropped, placed) and the next object.
     const bool held = ep.target >= 0 && truth.grasped == ep.target;
@@ -321,7 +328,20 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.phase = retry(held ? Phase::kLift : Phase::kApproach);
       } else if (!held && (ep.phase == Phase::kLift || ep.phase == Phase::kTransport ||
                            ep.phase == Phase::kPlace)) {
-        ep.phase = placed(static_cast<std::size_t>(ep.target)) ? Phase::kRetreat : retry(Phase::kApproach);
+        if (placed(static_cast<std::size_t>(ep.target))) {
+          ep.phase = Phase::kRetreat;
+        } else {
+          // Dropped (a slipped grasp): where it lay is stale. Forget it, and take the object
+          // again (not an attempt of the skill's) once the scene camera finds it where it fell.
+          const sim::TagConfig& tag = truth.objects[static_cast<std::size_t>(ep.target)].config.tag;
+          ep.scene_tags.erase(std::remove_if(ep.scene_tags.begin(), ep.scene_tags.end(),
+                                             [&](const auto& e) { return same_tag(e.first, tag); }),
+                              ep.scene_tags.end());
+          spdlog::debug("expert: {} dropped, waiting to see it again",
+                        truth.objects[static_cast<std::size_t>(ep.target)].name);
+          ep.dropped = true;
+          ep.object_over = true;
+        }
       } else if (last.status == SkillStatus::kPhaseDone || ep.goal_since) {
         if (ep.phase == Phase::kRetreat) {
           ep.object_over = true;
@@ -335,16 +355,28 @@ Action ExpertPolicy::decide(const Observation& obs) {
       if (ep.phase != before) ep.goal_since.reset();
     }
     if (!ep.finished && (ep.target < 0 || ep.object_over)) {
-      if (ep.target >= 0) ep.handled[static_cast<std::size_t>(ep.target)] = true;
+      if (ep.target >= 0 && !ep.dropped) ep.handled[static_cast<std::size_t>(ep.target)] = true;
       ep.object_over = false;
+      ep.dropped = false;
       ep.target = -1;
+      // The next object of the order that the scene camera has found: one it has not (a tag
+      // it cannot decode yet, under blur, or an object that fell) waits until it has.
+      bool unseen = false;
       for (std::size_t k = 0; k < ep.order.size() && ep.target < 0; ++k) {
         const std::size_t i = ep.order[k];
-        if (!ep.handled[i] && !placed(i)) ep.target = static_cast<int>(i);
+        if (ep.handled[i] || placed(i)) continue;
+        if (known(i)) ep.target = static_cast<int>(i); else unseen = true;
       }
-      if (ep.target < 0) {
+      if (ep.target < 0 && !unseen) {
         ep.finished = true;
+      } else if (ep.target < 0) {
+        if (!ep.waiting) {  // out of the scene camera's way, then still
+          ep.homing->start(command_in_force(ep.sent, arm->qdot()));
+          spdlog::debug("expert: waiting for the scene camera to find the objects left");
+        }
+        ep.waiting = true;
       } else {
+        ep.waiting = false;
         const sim::ObjectConfig& o = truth.objects[static_cast<std::size_t>(ep.target)].config;
         const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
         ep.driver = std::make_unique<ServoDriver>(
@@ -357,6 +389,13 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.last.reset();
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
       }
+    }
+    if (ep.waiting) {
+      const auto qdot = ep.homing->active() ? ep.homing->tick(arm->q(), period) : std::nullopt;
+      action.qdot = qdot ? *qdot : braking_stop(ep.sent, arm->dof(), config_.skill.servo.max_joint_acceleration, period);
+      action.gripper = config_.skill.gripper_open;
+      action.phase = std::string(control::phase_name(Phase::kRetreat));
+      return action;
     }
     if (ep.finished) {
       action.done = true;
