@@ -233,14 +233,22 @@ TEST_F(RobomimicFile, RoundTripKeepsLabelsExactlyAndFramesWithinTheCodecError) {
   EXPECT_EQ(imported.scene_key, "scene_image");
   EXPECT_EQ(imported.wrist_key, "wrist_image");
 
-  // dataset.json, every episode.json and frames.csv: byte for byte.
+  // dataset.json, every episode.json and frames.csv: byte for byte; in episode.json, the digests
+  // of the re-encoded videos aside (those of frames.csv stay).
   EXPECT_EQ(read_file(back / "dataset.json"), read_file(original / "dataset.json"));
+  auto without_video_digests = [](const fs::path& file) {
+    nlohmann::json j = nlohmann::json::parse(read_file(file));
+    j["files"].erase("scene.mp4");
+    j["files"].erase("wrist.mp4");
+    return j;
+  };
   const auto a = policy::episode_folders(original), b = policy::episode_folders(back);
   ASSERT_EQ(a.size(), 2u);
   ASSERT_EQ(b.size(), 2u);
   for (std::size_t e = 0; e < a.size(); ++e) {
     EXPECT_EQ(b[e].filename(), a[e].filename());
-    EXPECT_EQ(read_file(b[e] / "episode.json"), read_file(a[e] / "episode.json"));
+    EXPECT_EQ(without_video_digests(b[e] / "episode.json"), without_video_digests(a[e] / "episode.json"));
+    EXPECT_TRUE(without_video_digests(a[e] / "episode.json")["files"].contains("frames.csv"));
     EXPECT_EQ(read_file(b[e] / "frames.csv"), read_file(a[e] / "frames.csv"));
     // Pixels: re-encoded, so within the codec's error of the original video.
     for (const char* video : {"scene.mp4", "wrist.mp4"}) {
