@@ -1,7 +1,5 @@
 #include "vbc/policy/episode_writer.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "vbc/common/atomic_file.hpp"
+#include "episode_temp_folder.hpp"
 #include "frames_csv.hpp"
 
 namespace vbc::policy {
@@ -31,10 +30,7 @@ struct EpisodeWriter::Impl {
   std::size_t frames = 0;
   bool finished = false;
   std::optional<int> index;  // episodes/<index>, or the next free one
-  // An flock on the temporary folder while this writer lives: the kernel drops it when the
-  // process dies, however it dies, so remove_interrupted_writes tells a killed writer's
-  // folder from a running one's (a PID may be a zombie's or reused).
-  int lock_fd = -1;
+  int lock_fd = -1;  // the lock on `temp` while this writer lives (episode_temp_folder.hpp)
 
   void unlock() {
     if (lock_fd >= 0) ::close(lock_fd);
@@ -98,12 +94,11 @@ EpisodeWriter::EpisodeWriter(const fs::path& root, const DatasetInfo& info, Epis
   }
   impl_->episodes = root / "episodes";
   fs::create_directories(impl_->episodes);
-  impl_->temp = impl_->episodes / (".episode.tmp-" + std::to_string(::getpid()) + "-" +
+  impl_->temp = impl_->episodes / (detail::kEpisodeTempPrefix + std::to_string(::getpid()) + "-" +
                                    std::to_string(reinterpret_cast<std::uintptr_t>(impl_.get())));
   fs::create_directories(impl_->temp);
-  impl_->lock_fd = ::open(impl_->temp.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (impl_->lock_fd < 0 || ::flock(impl_->lock_fd, LOCK_EX | LOCK_NB) != 0) {
-    impl_->unlock();
+  impl_->lock_fd = detail::lock_folder(impl_->temp);
+  if (impl_->lock_fd < 0) {
     std::error_code ec;
     fs::remove_all(impl_->temp, ec);
     throw std::runtime_error("EpisodeWriter: cannot lock '" + impl_->temp.string() + "'");
@@ -167,6 +162,11 @@ fs::path EpisodeWriter::finish(bool success, const std::map<std::string, std::st
   }
   d.scene.release();
   d.wrist.release();
+  // Every file on disk before the folder's rename, so that a power loss leaves the episode
+  // whole or absent: OpenCV's videos synced here, the text files by write_text_atomically
+  // (which syncs each file and the folder).
+  common::sync_path(d.temp / "scene.mp4");
+  if (d.has_wrist) common::sync_path(d.temp / "wrist.mp4");
   d.episode.success = success;
   common::write_text_atomically(d.temp / "frames.csv", d.csv);
   for (const auto& [name, text] : extra_files) common::write_text_atomically(d.temp / name, text);
@@ -175,9 +175,6 @@ fs::path EpisodeWriter::finish(bool success, const std::map<std::string, std::st
     if (e.is_regular_file()) d.episode.files[e.path().filename().string()] = digest_file(e.path());
   }
   common::write_text_atomically(d.temp / "episode.json", detail::episode_info_json(d.episode));
-  // Every file on disk before the folder's rename: a power loss leaves the episode whole or absent.
-  for (const auto& e : fs::directory_iterator(d.temp)) common::sync_path(e.path());
-  common::sync_path(d.temp);
   if (d.index) {
     const fs::path target = d.episodes / episode_folder_name(*d.index);
     if (fs::exists(target)) {

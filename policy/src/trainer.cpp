@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -317,7 +318,7 @@ json request_json(const PolicyConfig& cfg, const Dataset& data) {
   c.threads = 0;
   json heads = json::array();
   for (const auto& h : data.heads) heads.push_back({{"name", h.name}, {"classes", h.classes}});
-  return {{"config", config_to_json(c)}, {"epochs_asked", cfg.epochs},
+  return {{"config", config_to_json(c)},
           {"data", {{"root", fs::absolute(data.root).lexically_normal().string()}, {"format", data.format},
                     {"samples", data.samples.size()}, {"heads", heads}}}};
 }
@@ -330,18 +331,18 @@ void notify(const TrainCallback& progress, const std::string& text) {
   progress(p);
 }
 
-// Whether `work` holds the checkpoint of an interrupted run of `request`.
-bool interrupted_run_matches(const fs::path& work, const json& request, const TrainCallback& progress) {
+// The training state of `work`'s checkpoint when it is an interrupted run of `request`.
+std::optional<json> interrupted_run_of(const fs::path& work, const json& request, const TrainCallback& progress) {
   const fs::path checkpoint = work / "checkpoint.pt";
-  if (!fs::is_regular_file(checkpoint)) return false;
+  if (!fs::is_regular_file(checkpoint)) return std::nullopt;
   try {
-    const json state = json::parse(detail::read_checkpoint_state(checkpoint));
-    if (state.value("request", json()) == request) return true;
+    json state = json::parse(detail::read_checkpoint_state(checkpoint));
+    if (state.value("request", json()) == request) return state;
     notify(progress, "'" + work.string() + "' holds an interrupted run of another configuration or data set; starting over");
   } catch (const std::exception& e) {
     notify(progress, "'" + checkpoint.string() + "' is unreadable (" + e.what() + "); starting over");
   }
-  return false;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -361,21 +362,25 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   // What this run was asked for (threads aside, which change no weight): a rerun of the same
   // command after a crash finds it in the interrupted run's checkpoint and resumes.
   const json request = request_json(cfg_in, all_data);
-  const bool same_command = !resume && parallel.world_size == 1 && interrupted_run_matches(work, request, progress);
+  std::optional<json> interrupted;
+  if (!resume && parallel.world_size == 1) interrupted = interrupted_run_of(work, request, progress);
+  const bool same_command = interrupted.has_value();
   if (same_command) {
     notify(progress, "resuming the interrupted run in '" + work.string() +
                          "' (same configuration and data; delete it to start over)");
     resume = true;
+    checkpoint = work / "checkpoint.pt";
+    state = std::move(*interrupted);
   }
   if (resume) {
     for (const fs::path& dir : {work, out}) {
-      if (fs::is_regular_file(dir / "checkpoint.pt")) { checkpoint = dir / "checkpoint.pt"; break; }
+      if (checkpoint.empty() && fs::is_regular_file(dir / "checkpoint.pt")) checkpoint = dir / "checkpoint.pt";
     }
     if (checkpoint.empty()) {
       throw std::runtime_error("--resume: no checkpoint.pt in '" + work.string() + "' or '" + out.string() + "'");
     }
     try {
-      state = json::parse(detail::read_checkpoint_state(checkpoint));
+      if (!same_command) state = json::parse(detail::read_checkpoint_state(checkpoint));
       cfg = config_from_json(state.at("config"));
     } catch (const json::exception& e) {
       throw std::runtime_error("'" + checkpoint.string() + "': malformed training state: " + e.what());

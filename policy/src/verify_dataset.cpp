@@ -1,10 +1,6 @@
 // verify_episode_dataset and remove_interrupted_writes (verify_dataset.hpp).
 #include "vbc/policy/verify_dataset.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <map>
 #include <stdexcept>
@@ -12,6 +8,7 @@
 
 #include <opencv2/videoio.hpp>
 
+#include "episode_temp_folder.hpp"
 #include "vbc/policy/dataset.hpp"
 
 namespace vbc::policy {
@@ -20,7 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kTempPrefix = ".episode.tmp-";  // EpisodeWriter's temporary folders
+using detail::abandoned;
+using detail::kEpisodeTempPrefix;
 
 // Frames of a video and the size of its first, by decoding every frame (the container's
 // frame count can be wrong for a truncated file).
@@ -43,14 +41,17 @@ Decoded decode_video(const fs::path& file) {
   return d;
 }
 
-// A temporary folder no live writer holds: a running EpisodeWriter keeps an flock on its
-// folder, which the kernel drops when the process dies, however it dies.
-bool abandoned(const fs::path& temp) {
-  const int fd = ::open(temp.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
-  ::close(fd);  // releases the lock just taken
-  return free;
+// The temporary episode folders of writers that no longer run, sorted.
+std::vector<fs::path> abandoned_episode_folders(const fs::path& root) {
+  std::vector<fs::path> folders;
+  if (!fs::is_directory(root / "episodes")) return folders;
+  for (const auto& e : fs::directory_iterator(root / "episodes")) {
+    if (e.path().filename().string().rfind(kEpisodeTempPrefix, 0) == 0 && abandoned(e.path())) {
+      folders.push_back(e.path());
+    }
+  }
+  std::sort(folders.begin(), folders.end());
+  return folders;
 }
 
 bool is_class(const std::vector<std::string>& classes, const std::string& name) {
@@ -140,14 +141,7 @@ DatasetCheck verify_episode_dataset(const fs::path& root, const std::function<vo
     check.problems.push_back(e.what());
     return check;
   }
-  if (fs::is_directory(root / "episodes")) {
-    for (const auto& e : fs::directory_iterator(root / "episodes")) {
-      if (e.path().filename().string().rfind(kTempPrefix, 0) == 0 && abandoned(e.path())) {
-        check.interrupted.push_back(e.path());
-      }
-    }
-    std::sort(check.interrupted.begin(), check.interrupted.end());
-  }
+  check.interrupted = abandoned_episode_folders(root);
   const std::vector<fs::path> dirs = episode_folders(root);
   std::map<std::uint64_t, fs::path> seen;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
@@ -160,14 +154,9 @@ DatasetCheck verify_episode_dataset(const fs::path& root, const std::function<vo
 
 std::size_t remove_interrupted_writes(const fs::path& root) {
   std::size_t removed = 0;
-  const fs::path episodes = root / "episodes";
-  if (!fs::is_directory(episodes)) return 0;
-  for (const auto& e : fs::directory_iterator(episodes)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind(kTempPrefix, 0) != 0) continue;
-    if (!abandoned(e.path())) continue;
+  for (const fs::path& folder : abandoned_episode_folders(root)) {
     std::error_code ec;
-    fs::remove_all(e.path(), ec);
+    fs::remove_all(folder, ec);
     if (!ec) ++removed;
   }
   return removed;

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
-#include <set>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -17,6 +16,7 @@
 #include "vbc/app/io/scenario_file.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
 #include "vbc/app/loop/evaluation.hpp"
+#include "vbc/app/loop/recorded_results.hpp"
 #include "vbc/app/loop/shard.hpp"
 #include "vbc/policy/dataset.hpp"
 #include "vbc/policy/dataset_merge.hpp"
@@ -43,19 +43,10 @@ struct CollectOptions {
   bool goal_dwell_given = false;
 };
 
-// Seeds whose episodes are already complete in the dataset (an interrupted collection left
-// only whole episodes: the writer renames a finished episode into place).
-std::set<std::uint64_t> recorded_seeds(const fs::path& root) {
-  std::set<std::uint64_t> seeds;
-  for (const fs::path& episode : policy::episode_folders(root)) {
-    seeds.insert(policy::read_episode_info(episode / "episode.json").seed);
-  }
-  return seeds;
-}
-
 int run_collect(const CollectOptions& o) {
   const Scenario scenario = load_scenario(o.scenario);
-  const auto done = recorded_seeds(o.out);
+  // Seeds already complete in the dataset: an interrupted collection leaves only whole episodes.
+  const auto done = recorded_episodes(o.out);
   std::vector<std::uint64_t> todo;
   const Shard shard = resolve_shard(o.shard);
   if (!shard.whole()) spdlog::info("collect: shard {} ({})", shard.str(), shard.source);

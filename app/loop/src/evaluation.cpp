@@ -42,8 +42,12 @@ namespace {
 
 using Emit = std::function<void(const json& record, const json& timing)>;
 
-// Runs spec.seeds[i] for every i in `mine`, in this process.
-ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, const Emit& emit) {
+using Recorded = std::map<std::uint64_t, RecordedEpisode>;
+
+// Runs spec.seeds[i] for every i in `mine`, in this process; one already in `recorded` (an
+// interrupted run's) gives its record instead.
+ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, const Recorded& recorded,
+                    const Emit& emit) {
   const Scenario scenario = load_scenario(spec.scenario);
   std::unique_ptr<Policy> policy = make_policy(spec.policy, spec.policy_options);
   if (auto* expert = dynamic_cast<ExpertPolicy*>(policy.get()); expert != nullptr && !spec.plots.empty()) {
@@ -52,7 +56,6 @@ ReportMeta run_here(const EvaluationSpec& spec, const std::vector<std::size_t>& 
   EpisodeRunner runner(scenario, spec.run);
   const bool record = !spec.run.record_dir.empty();
   const ReportMeta meta = report_meta(scenario, *policy, spec.run.faults);
-  const auto recorded = record ? recorded_episodes(spec.run.record_dir) : std::map<std::uint64_t, RecordedEpisode>{};
   for (const std::size_t i : mine) {
     const std::uint64_t seed = spec.seeds[i];
     if (const auto kept = reusable_record(recorded, seed, meta)) {
@@ -87,10 +90,11 @@ void write_all(int fd, const std::string& text) {
 }
 
 // A forked worker: runs its episodes, one JSON line each, then {"meta"}; never returns.
-[[noreturn]] void worker_main(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, int fd) {
+[[noreturn]] void worker_main(const EvaluationSpec& spec, const std::vector<std::size_t>& mine, const Recorded& recorded,
+                              int fd) {
   int code = 0;
   try {
-    const ReportMeta meta = run_here(spec, mine, [&](const json& record, const json& timing) {
+    const ReportMeta meta = run_here(spec, mine, recorded, [&](const json& record, const json& timing) {
       write_all(fd, json{{"record", record}, {"timing", timing}}.dump() + "\n");
     });
     write_all(fd, json{{"meta", meta_json(meta)}}.dump() + "\n");
@@ -137,6 +141,8 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
     }
     if (!spec.first_index) spec.first_index = policy::next_episode_index(spec.run.record_dir);
   }
+  // Read once, before the workers fork: each takes the records of its own seeds.
+  const Recorded recorded = spec.run.record_dir.empty() ? Recorded{} : recorded_episodes(spec.run.record_dir);
   const int jobs = std::min<int>(spec.jobs, std::max<std::size_t>(1, spec.seeds.size()));
   const auto wall0 = std::chrono::steady_clock::now();
   const auto bar = start_progress(progress, "sim", spec.seeds.size());
@@ -153,7 +159,7 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
   if (jobs == 1) {
     std::vector<std::size_t> all(spec.seeds.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    result.meta = run_here(spec, all, take);
+    result.meta = run_here(spec, all, recorded, take);
   } else {
     std::vector<Worker> workers(static_cast<std::size_t>(jobs));
     for (int j = 0; j < jobs; ++j) {
@@ -179,7 +185,7 @@ EvaluationResult run_evaluation(const EvaluationSpec& in, const ProgressFactory&
         if (::getppid() != parent) ::_exit(3);
         ::close(fds[0]);
         for (int k = 0; k < j; ++k) ::close(workers[std::size_t(k)].fd);
-        worker_main(spec, mine, fds[1]);
+        worker_main(spec, mine, recorded, fds[1]);
       }
       ::close(fds[1]);
       workers[std::size_t(j)].pid = pid;

@@ -301,11 +301,14 @@ Action ExpertPolicy::decide(const Observation& obs) {
     }
     if (ep.ticks == 0) ep.homing->set_home(arm->q());
     ++ep.ticks;
-    // Whether the scene camera has given object i's pose: the skill's approach starts from it.
-    auto known = [&](std::size_t i) {
-      const sim::TagConfig& tag = truth.objects[i].config.tag;
-      return std::any_of(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) { return same_tag(e.first, tag); });
+    // The scene camera's pose of a tag, the skill's start for an approach.
+    auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
+      for (const auto& [d, b_M_t] : ep.scene_tags) {
+        if (same_tag(d, tag)) return b_M_t;
+      }
+      return std::nullopt;
     };
+    auto known = [&](std::size_t i) { return scene_pose(truth.objects[i].config.tag).has_value(); };
 
     // Phase (ground truth: held, dropped, placed) and the next object.
     const bool held = ep.target >= 0 && truth.grasped == ep.target;
@@ -429,12 +432,6 @@ Action ExpertPolicy::decide(const Observation& obs) {
       tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
     }
     wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
-    auto scene_pose = [&](const sim::TagConfig& tag) -> std::optional<vpHomogeneousMatrix> {
-      for (const auto& [d, b_M_t] : ep.scene_tags) {
-        if (same_tag(d, tag)) return b_M_t;
-      }
-      return std::nullopt;
-    };
     ScopedStage servo_stage(obs.profile, "policy/servo");
     if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
     const control::SkillCommand cmd =
