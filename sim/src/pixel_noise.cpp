@@ -32,7 +32,7 @@ double PixelNoise::level_probability(double sigma, int k) {
   return normal_cdf(k + 0.5, sigma) - normal_cdf(k - 0.5, sigma);
 }
 
-PixelNoise::PixelNoise(double sigma, std::uint64_t seed) : sigma_(sigma), state_(seed) {
+PixelNoise::PixelNoise(double sigma, std::uint64_t seed) : sigma_(sigma), seed_(seed), state_(seed) {
   if (!(sigma >= 0) || !std::isfinite(sigma)) {
     throw std::invalid_argument("PixelNoise: sigma = " + std::to_string(sigma) +
                                 ". Violated constraint: sigma >= 0, finite");
@@ -56,6 +56,12 @@ std::uint64_t PixelNoise::take_frame(const cv::Mat& image) {
   const std::size_t row_bytes = static_cast<std::size_t>(image.cols) * image.elemSize();
   state_ += kGolden * static_cast<std::uint64_t>(image.rows) * draws_per_row(row_bytes);
   return frame;
+}
+
+std::uint64_t PixelNoise::keyed_frame(std::uint64_t key) const {
+  // A well-mixed start per key: two frames' counters overlap with a probability of about
+  // (draws per frame) / 2^64.
+  return splitmix64(seed_ ^ splitmix64(key * kGolden + kGolden));
 }
 
 void PixelNoise::add_to(cv::Mat& image) {

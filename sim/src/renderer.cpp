@@ -690,12 +690,12 @@ void Renderer::render_region(const std::vector<Visual>& scene, const CameraView&
 }
 
 cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& view,
-                         cv::Mat* depth) {
+                         cv::Mat* depth, std::optional<std::uint64_t> noise_key) {
   Impl& r = *impl_;
   Impl::check_view(view);
   const cv::Rect all(0, 0, int(view.width), int(view.height));
   cv::Mat bgr(all.height, all.width, CV_8UC3);
-  const std::uint64_t noise_frame = r.noise.take_frame(bgr);
+  const std::uint64_t noise_frame = noise_key ? r.noise.keyed_frame(*noise_key) : r.noise.take_frame(bgr);
   r.draw(scene, view, all);
   if (depth) {
     const double n = r.config.near_clip, f = r.config.far_clip;
@@ -716,10 +716,10 @@ cv::Mat Renderer::render(const std::vector<Visual>& scene, const CameraView& vie
 }
 
 FrameOnDemand Renderer::begin_frame(std::shared_ptr<const std::vector<Visual>> scene,
-                                    const CameraView& view) {
+                                    const CameraView& view, std::optional<std::uint64_t> noise_key) {
   Impl::check_view(view);
   cv::Mat bgr(int(view.height), int(view.width), CV_8UC3, cv::Scalar::all(0));
-  const std::uint64_t noise_frame = impl_->noise.take_frame(bgr);
+  const std::uint64_t noise_frame = noise_key ? impl_->noise.keyed_frame(*noise_key) : impl_->noise.take_frame(bgr);
   return FrameOnDemand(*this, std::move(scene), view, noise_frame, std::move(bgr));
 }
 

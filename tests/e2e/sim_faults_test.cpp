@@ -67,6 +67,23 @@ TEST_F(SimFaultsCli, FaultsComeFromTheSeedAndCommandsStayWithinTheLimits) {
   EXPECT_GT(one["worst_command"]["max_acceleration_rad_s2"].get<double>(), 0.0);
 }
 
+// A video or a recording renders the scene camera every tick, and the wrist camera too: what
+// the policy sees, and so the episode, must not change. They used to: the extra frames moved
+// the renderer's noise sequence and the faults' draws (an expert episode under slip placed
+// everything with --video and not without).
+TEST_F(SimFaultsCli, AVideoOrARecordingChangesNothingThePolicySees) {
+  const std::string args = std::string("--seed 11 --episodes 1 --jobs 1 --faults ") + kAllFaults;
+  json plain = sim("plain", args);
+  json video = sim("video", args + " --video " + (dir_ / "v.mp4").string());
+  json record = sim("record", args + " --record " + (dir_ / "rec").string());
+  ASSERT_TRUE(fs::exists(dir_ / "v.mp4"));
+  for (json* r : {&plain, &video, &record}) r->erase("timing");
+  EXPECT_EQ(video["episodes_detail"], plain["episodes_detail"]);
+  EXPECT_EQ(record["episodes_detail"], plain["episodes_detail"]);
+  EXPECT_EQ(video["worst_command"], plain["worst_command"]);
+  EXPECT_EQ(record["worst_command"], plain["worst_command"]);
+}
+
 // Under blur and noise the scene camera of seed 7300 cannot decode the red box's tag at the
 // start. The expert used to try it at once, without a pose, fail three times in a few ticks and
 // give it up; it now handles the objects it has found and waits for the scene camera to find

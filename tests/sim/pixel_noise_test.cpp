@@ -182,5 +182,32 @@ TEST(PixelNoise, RegionsInAnyOrderGetTheWholeFramesNoise) {
   }
 }
 
+// A keyed frame is a function of the seed and the key alone: frames drawn before it, from the
+// sequence or under other keys, do not move it; other keys and seeds give other noise, of the
+// same distribution (sigma within five standard errors).
+TEST(PixelNoise, AKeyedFrameDependsOnlyOnTheSeedAndTheKey) {
+  const cv::Mat grey(120, 160, CV_8UC3, cv::Scalar::all(128));
+  auto noisy = [&](const PixelNoise& noise, std::uint64_t key) {
+    cv::Mat image = grey.clone();
+    noise.add_to(image, cv::Rect(0, 0, image.cols, image.rows), noise.keyed_frame(key));
+    return image;
+  };
+  PixelNoise fresh(3.0, 7), used(3.0, 7), other_seed(3.0, 8);
+  for (int k = 0; k < 5; ++k) {
+    cv::Mat scratch = grey.clone();
+    used.add_to(scratch);
+  }
+  const cv::Mat a = noisy(fresh, 41);
+  EXPECT_EQ(cv::norm(a, noisy(used, 41), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, noisy(fresh, 42), cv::NORM_L1), 0.0);
+  EXPECT_GT(cv::norm(a, noisy(other_seed, 41), cv::NORM_L1), 0.0);
+  cv::Mat diff;
+  a.convertTo(diff, CV_64F);
+  diff -= cv::Scalar::all(128);
+  const double n = double(diff.total() * diff.channels());
+  const double sigma = std::sqrt(diff.dot(diff) / n);
+  EXPECT_NEAR(sigma, 3.0, 5 * 3.0 / std::sqrt(2 * n));
+}
+
 }  // namespace
 }  // namespace vbc::sim

@@ -311,32 +311,39 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
       const auto visuals = std::make_shared<const std::vector<sim::Visual>>(world.visuals());
       const std::vector<sim::TagPlacement> tags = faults.occlusion > 0 ? world.tags() : std::vector<sim::TagPlacement>{};
       for (std::size_t i = 0; i < sc.cameras.size(); ++i) {
+        // What the policy sees does not depend on what is recorded: a frame's noise is named
+        // by its tick and camera, a lost frame is drawn for every camera every tick, and a
+        // frame rendered only for a recording is not shown to the policy.
         const bool recorded = ((record || want_video) && int(i) == m.scene_camera) ||
                               (record && int(i) == m.wrist_camera);
-        if (!recorded && !policy.wants_image(i, tick)) continue;
+        const bool wanted = policy.wants_image(i, tick);
+        const bool lost = injector.drop_frame();
+        if (!recorded && (!wanted || lost)) continue;
         sim::CameraView view = scene.cameras[i].view;  // where the camera really is
         if (scene.cameras[i].on_wrist) {
           view.w_M_c = obs.w_M_c[i];
         } else if (int(i) == m.scene_camera) {
           view.w_M_c = view.w_M_c * injector.drift(obs.t);
         }
-        const bool lost = injector.drop_frame();
-        if (lost && !recorded) continue;
+        const std::uint64_t noise_key = static_cast<std::uint64_t>(tick) * sc.cameras.size() + i;
         ScopedStage stage(profile, render_stage[i]);
         if (on_demand && !recorded) {
-          frames[i] = m.renderer->begin_frame(visuals, view);
+          frames[i] = m.renderer->begin_frame(visuals, view, noise_key);
           obs.images[i] = frames[i].image();
           obs.frames[i] = &frames[i];
         } else {
-          obs.images[i] = m.renderer->render(*visuals, view);
+          obs.images[i] = m.renderer->render(*visuals, view, nullptr, noise_key);
         }
         if (recorded) recorded_images[i] = obs.images[i];  // a recording keeps the clean frame
+        if (!wanted || lost) {  // recorded, but not seen
+          obs.images[i] = cv::Mat();
+          continue;
+        }
         if (faults.touches_pixels()) {
           cv::Mat seen = recorded ? obs.images[i].clone() : obs.images[i];
           injector.degrade(seen, tag_boxes(tags, view), obs.t);
           obs.images[i] = injector.delayed(i, seen);
         }
-        if (lost) obs.images[i] = cv::Mat();  // recorded, but not seen
       }
     }
     if (faults.encoder > 0) encoders.set_offsets(injector.encoder_noise(world.arm().dof()));

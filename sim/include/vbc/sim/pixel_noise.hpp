@@ -31,6 +31,11 @@ class PixelNoise {
   /// `frame` (from take_frame): splitmix64 is counter-based, so any pixel's draw is direct.
   /// @throws std::invalid_argument for an image that is not 8-bit.
   void add_to(cv::Mat& image, const cv::Rect& region, std::uint64_t frame) const;
+  /// The frame named `key` (for add_to), a function of the seed and the key alone: a loop that
+  /// renders some frames only sometimes (a video, a recording, a camera at its policy's rate)
+  /// names each by its tick and camera, so no frame's noise depends on how many were drawn
+  /// before it. It does not advance the stream.
+  std::uint64_t keyed_frame(std::uint64_t key) const;
 
   double sigma() const { return sigma_; }
 
@@ -42,6 +47,7 @@ class PixelNoise {
   static std::size_t draws_per_row(std::size_t row_bytes) { return row_bytes / 4 + 1; }
 
   double sigma_;
+  std::uint64_t seed_;
   std::uint64_t state_;
   std::vector<std::int16_t> table_;  ///< 2^16 quantiles of the noise, for 16 random bits
 };

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -69,16 +70,21 @@ class Renderer {
   /// projects a point (ViSP convention: pixel centres at integer coordinates).
   /// @param[out] depth  if not null: CV_32FC1 depth along the optical axis [m], 0 where
   ///                    nothing was drawn
+  /// @param noise_key  unset: the next frame of the noise sequence; set: the noise of the
+  ///                    frame of this key (PixelNoise::keyed_frame), whatever was rendered
+  ///                    before
   /// @return CV_8UC3 image in OpenCV's BGR channel order
   /// @throws std::invalid_argument for a zero image size or invalid intrinsics
   cv::Mat render(const std::vector<Visual>& scene, const CameraView& view,
-                 cv::Mat* depth = nullptr);
+                 cv::Mat* depth = nullptr, std::optional<std::uint64_t> noise_key = std::nullopt);
 
   /// Starts a frame that is rendered region by region, as its reader asks (FrameOnDemand):
   /// pixels equal render()'s, noise included, wherever it is rendered. It takes the frame's
   /// noise now, so the frames after it are those render() would give.
   /// @throws std::invalid_argument for a zero image size or invalid intrinsics
-  FrameOnDemand begin_frame(std::shared_ptr<const std::vector<Visual>> scene, const CameraView& view);
+  /// `noise_key` as for render().
+  FrameOnDemand begin_frame(std::shared_ptr<const std::vector<Visual>> scene, const CameraView& view,
+                            std::optional<std::uint64_t> noise_key = std::nullopt);
 
   /// "OpenGL renderer string (version)" of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
   std::string gl_renderer() const;
