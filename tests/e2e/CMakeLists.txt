@@ -25,3 +25,5 @@ vbc_add_gtest(e2e kill_resume LIBS vbc::policy yaml-cpp nlohmann_json::nlohmann_
 add_dependencies(test_e2e_kill_resume vbc)
 vbc_add_gtest(e2e sim_record LIBS yaml-cpp nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
 add_dependencies(test_e2e_sim_record vbc)
+vbc_add_gtest(e2e sim_expert LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+add_dependencies(test_e2e_sim_expert vbc)

@@ -11,10 +11,22 @@
 
 namespace vbc::control {
 
+/// ServoConfig's defaults but for the IBVS interaction matrix: the mean of L(s, Z) and L(s*, Z*).
+inline ServoConfig mean_interaction_servo() {
+  ServoConfig c;
+  c.depth = InteractionDepth::kMean;
+  return c;
+}
+
 /// Configuration of PickPlaceSkill (and of the VisualServo it drives). Units SI.
 struct SkillConfig {
-  ServoConfig servo;  ///< scheme, gains, limits; servo.period is the skill's tick too;
-                      ///< servo.tag_size is the object tags' size
+  /// Scheme, gains, limits; servo.period is the skill's tick too; servo.tag_size is the object
+  /// tags' size. The IBVS interaction matrix is the mean of the current and the desired one
+  /// (InteractionDepth::kMean): with the current one alone, an approach from the side stopped
+  /// in a local minimum of the four corners' IBVS (Chaumette 1998), the features matched to
+  /// 1e-5 with the gripper 21 degrees off the vertical, and timed out (sort3 seed 7502,
+  /// BENCHMARKS.md "faults in the closed loop").
+  ServoConfig servo = mean_interaction_servo();
   /// Edge of the bin tags' black square [m]; 0 = the same as servo.tag_size.
   double bin_tag_size = 0.0;
 
