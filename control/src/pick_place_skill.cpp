@@ -294,10 +294,11 @@ void PickPlaceSkill::lost(SkillCommand& out, SkillFailure failure) {
 void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo,
                                  const TagView& tag, SkillCommand& out) {
   const bool to_bin = phase_ == Phase::kTransport;
-  const bool may_steer = phase_ != Phase::kPreGrasp && !seen_in_phase_;
-  if (!tag.visible && !may_steer) {
+  const bool blind = task_.blind && !to_bin;
+  const bool may_steer = blind || (phase_ != Phase::kPreGrasp && !seen_in_phase_);
+  if (!blind && !tag.visible && !may_steer) {
     // seen in this phase, then lost: the servo holds still and brakes (fall through below)
-  } else if (!tag.visible) {
+  } else if (blind || !tag.visible) {
     // Out of view: steer toward the goal from the tag's estimated pose, if there is one.
     std::optional<vpHomogeneousMatrix> b_M_t = to_bin ? obs.b_M_bin : obs.b_M_target;
     if (!b_M_t) b_M_t = to_bin ? b_M_bin_seen_ : b_M_target_seen_;
@@ -320,9 +321,11 @@ void PickPlaceSkill::servo_phase(const SkillObservation& obs, VisualServo& servo
             c_M_g;
         b_M_g_goal_ = angle_of(b_M_g.inverse() * a) <= angle_of(b_M_g.inverse() * b) ? a : b;
       }
-      if (straight_move(obs, out) && out.move_remaining > config_.move_tolerance) {
+      const bool moved = straight_move(obs, out);
+      if (moved && (out.move_remaining > config_.move_tolerance || blind)) {
         lost_frames_ = 0;
-        out.status = SkillStatus::kRunning;
+        // blind: the goal is where the estimate puts it, and no tag will refine it
+        out.status = out.move_remaining > config_.move_tolerance ? SkillStatus::kRunning : SkillStatus::kPhaseDone;
         return;
       }
       // arrived (or malformed input) and still no tag: count it as lost

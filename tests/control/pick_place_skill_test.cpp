@@ -74,6 +74,7 @@ struct Cell {
   bool holding = false;
   bool gripper_works = true;
   bool bin_hint = true;  // a scene camera's estimate of the bin tag (here exact)
+  bool tag_on_top = true;  // false: the wrist camera sees no target tag; an exact estimate instead
   vpHomogeneousMatrix e_M_o;  // while held
   vpHomogeneousMatrix g_M_o_at_grasp;
   bool grasped_once = false;
@@ -90,6 +91,10 @@ struct Cell {
     o.e_J_e.eye(6);
     o.b_M_e = w_M_e;
     if (bin_hint) o.b_M_bin = w_M_k;
+    if (!tag_on_top) {
+      o.target.visible = false;
+      if (!holding) o.b_M_target = w_M_t();
+    }
     return o;
   }
 
@@ -184,6 +189,31 @@ TEST(PickPlaceSkill, FullPickPlaceVisitsThePhasesInOrderAndPlacesTheObject) {
   EXPECT_LT(std::hypot(dx, dy), 0.01);
   // Retreat ended above the bin, gripper open.
   EXPECT_EQ(ep.last.gripper, test_config().gripper_open);
+}
+
+// A blind task (an object lying on its side, no tag on top): approach and pre-grasp move
+// straight to their goals from the estimate alone, and the pick-and-place completes as with a
+// tag, the grasp at the estimated centre (ground truth).
+TEST(PickPlaceSkill, ABlindTaskGraspsFromTheEstimateWithoutATag) {
+  PickPlaceSkill skill(test_config(), test_camera(), kEMc, kEMg);
+  SkillTask task;
+  task.grasp_height = -kBoxHeight / 2;
+  task.blind = true;
+  skill.set_task(task);
+  Cell cell = standard_cell();
+  cell.tag_on_top = false;
+  const Episode ep = run_episode(skill, cell);
+  ASSERT_FALSE(ep.failed) << phase_name(ep.last.phase) << " " << failure_name(ep.last.failure);
+  EXPECT_EQ(ep.done.size(), kPhaseCount);
+  ASSERT_TRUE(cell.grasped_once);
+  EXPECT_LT(cell.g_M_o_at_grasp.getTranslationVector().frobeniusNorm(), 0.004);
+  const double dx = cell.w_M_o[0][3] - cell.w_M_k[0][3], dy = cell.w_M_o[1][3] - cell.w_M_k[1][3];
+  EXPECT_LT(std::hypot(dx, dy), 0.01);
+  // Without the blind flag the same cell fails: pre-grasp needs the tag in the wrist image.
+  PickPlaceSkill seeing(test_config(), test_camera(), kEMc, kEMg);
+  Cell again = standard_cell();
+  again.tag_on_top = false;
+  EXPECT_TRUE(run_episode(seeing, again).failed);
 }
 
 TEST(PickPlaceSkill, TwentySeededCellsAllSucceed) {

@@ -13,6 +13,7 @@
 #include "vbc/app/loop/command_in_force.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
+#include "vbc/app/loop/lying_object.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
@@ -113,6 +114,9 @@ struct ExpertPolicy::Episode {
   int target = -1;
   bool object_over = false;
   bool dropped = false;  // the target fell from the gripper: chosen again once seen again
+  std::vector<bool> fell;  // per object: it fell from the gripper (and may lie on its side)
+  std::vector<std::optional<LyingGrasp>> lying;  // per object that fell: lying, as last seen
+  std::optional<LyingGrasp> target_lying;  // the target lies on its side: grasped blind
   bool waiting = false;  // every object left is one the scene camera has not found (yet)
   bool finished = false;
   int attempts = 0;
@@ -226,6 +230,8 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
     for (std::size_t j = 0; j < mine.size(); ++j) ep->k_M_slot[mine[j]] = slots[j];
   }
   ep->handled.assign(cell.objects.size(), false);
+  ep->fell.assign(cell.objects.size(), false);
+  ep->lying.assign(cell.objects.size(), std::nullopt);
   for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
   perception::TagDetectorConfig d = config_.detector;
   d.families = scenario_tag_families(cell);
@@ -283,14 +289,22 @@ Action ExpertPolicy::decide(const Observation& obs) {
       ScopedStage stage(obs.profile, "policy/tag pose scene");
       for (const perception::TagDetection& d : scene_tags) {
         double size = 0;
-        for (const auto& o : truth.objects) {
-          if (!o.config.distractor && same_tag(d, o.config.tag)) size = o.config.tag.size;
+        int object = -1;
+        for (std::size_t k = 0; k < truth.objects.size(); ++k) {
+          const sim::ObjectConfig& o = truth.objects[k].config;
+          if (o.distractor || !same_tag(d, o.tag)) continue;
+          size = o.tag.size;
+          object = static_cast<int>(k);
         }
         for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
         if (size <= 0) continue;
         try {
           const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);
           const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * level_tag_pose(pose, obs.w_M_c[ep.scene]);
+          if (object >= 0 && ep.fell[static_cast<std::size_t>(object)]) {
+            ep.lying[static_cast<std::size_t>(object)] =
+                lying_grasp(truth.objects[static_cast<std::size_t>(object)].config, pose, obs.w_M_c[ep.scene]);
+          }
           auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(), [&](const auto& e) {
             return e.first.family == d.family && e.first.id == d.id;
           });
@@ -343,6 +357,8 @@ Action ExpertPolicy::decide(const Observation& obs) {
           spdlog::debug("expert: {} dropped, waiting to see it again",
                         truth.objects[static_cast<std::size_t>(ep.target)].name);
           ep.dropped = true;
+          ep.fell[static_cast<std::size_t>(ep.target)] = true;
+          ep.lying[static_cast<std::size_t>(ep.target)].reset();
           ep.object_over = true;
         }
       } else if (last.status == SkillStatus::kPhaseDone || ep.goal_since) {
@@ -384,8 +400,15 @@ Action ExpertPolicy::decide(const Observation& obs) {
         const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
         ep.driver = std::make_unique<ServoDriver>(
             config_.skill, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam, e_M_c, truth.e_M_tcp);
+        // A fallen object lying on its side shows no tag on top: grasped blind, from the scene
+        // camera's estimate of its tag on a side.
+        const auto i = static_cast<std::size_t>(ep.target);
+        ep.target_lying = ep.lying[i];
+        if (ep.target_lying) spdlog::debug("expert: {} lies on its side, grasped blind", o.name);
         ep.driver->start(o.tag, bin.tag,
-                         pick_place_task(o, bin, ep.k_M_slot[static_cast<std::size_t>(ep.target)]), period);
+                         ep.target_lying ? lying_pick_place_task(*ep.target_lying, bin, ep.k_M_slot[i])
+                                         : pick_place_task(o, bin, ep.k_M_slot[i]),
+                         period);
         ep.phase = Phase::kApproach;
         ep.goal_since.reset();
         ep.attempts = 0;
@@ -434,9 +457,10 @@ Action ExpertPolicy::decide(const Observation& obs) {
     wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
     ScopedStage servo_stage(obs.profile, "policy/servo");
     if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
+    std::optional<vpHomogeneousMatrix> b_M_target;
+    if (!held) b_M_target = ep.target_lying ? truth.w_M_b.inverse() * ep.target_lying->w_M_top : scene_pose(o.tag);
     const control::SkillCommand cmd =
-        ep.driver->tick(wrist_seen ? &tags : nullptr, *arm,
-                        held ? std::nullopt : scene_pose(o.tag), scene_pose(bin.tag), ep.phase);
+        ep.driver->tick(wrist_seen ? &tags : nullptr, *arm, b_M_target, scene_pose(bin.tag), ep.phase);
     ep.last = cmd;
     action.qdot = cmd.qdot;
     action.gripper = cmd.gripper;

@@ -75,6 +75,7 @@ void ServoDriver::start(const sim::TagConfig& object_tag, const sim::TagConfig& 
   skill_ = std::move(skill);
   object_tag_ = object_tag;
   bin_tag_ = bin_tag;
+  blind_ = task.blind;
   previous_target_.reset();
   previous_bin_.reset();
 }
@@ -118,7 +119,7 @@ control::SkillCommand ServoDriver::tick(const std::vector<perception::TagDetecti
         }
         previous.reset();
       };
-      view(object_tag_, previous_target_, so.target);
+      if (!blind_) view(object_tag_, previous_target_, so.target);  // blind: its tag is not on top
       view(bin_tag_, previous_bin_, so.bin);
     }
     so.b_M_target = b_M_target;

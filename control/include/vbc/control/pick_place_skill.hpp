@@ -120,6 +120,11 @@ struct SkillTask {
   /// object (grasp_offset from the TCP). Transport keeps the bin tag out of the part of the
   /// wrist image it covers. All zero (the default): not considered.
   std::array<double, 3> held_half_extents{0.0, 0.0, 0.0};
+  /// No tag on the object's top for the wrist camera to servo on (an object lying on its side,
+  /// app/loop/lying_object.hpp): approach and pre-grasp move straight to their goals from the
+  /// observation's b_M_target, a virtual tag on its top, and end there; the target's wrist
+  /// sightings are not used. Descend and the phases after it are as usual.
+  bool blind = false;
 };
 
 /// The pick-and-place phase machine. Owns two VisualServo, hence neither copyable nor movable.

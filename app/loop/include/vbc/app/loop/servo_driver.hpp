@@ -84,6 +84,7 @@ class ServoDriver {
   vpCameraParameters cam_;
   vpHomogeneousMatrix e_M_c_, e_M_tcp_;
   sim::TagConfig object_tag_, bin_tag_;
+  bool blind_ = false;  // SkillTask::blind: the target's wrist sightings are not passed on
   std::unique_ptr<control::PickPlaceSkill> skill_;
   std::optional<vpHomogeneousMatrix> previous_target_, previous_bin_;
   control::SkillObservation last_obs_;

@@ -1,0 +1,57 @@
+#include "vbc/app/loop/lying_object.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vbc::app {
+
+std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const perception::TagPose& pose,
+                                      const vpHomogeneousMatrix& w_M_c) {
+  if (object.shape != sim::ObjectShape::kBox && object.shape != sim::ObjectShape::kCylinder) return std::nullopt;
+  const std::array<double, 3> e = sim::half_extents(object);
+  // A box most likely lies on one of its larger sides: its smaller half width is the height.
+  const double lying_half_width = object.shape == sim::ObjectShape::kCylinder ? e[0] : std::min(e[0], e[1]);
+  vpHomogeneousMatrix w_M_t = w_M_c * pose.c_M_t;
+  if (pose.has_alternative) {
+    const vpHomogeneousMatrix other = w_M_c * pose.alternative_c_M_t;
+    if (std::fabs(other[2][2]) < std::fabs(w_M_t[2][2])) w_M_t = other;  // nearer the horizontal
+  }
+  const double upright_top = 2 * e[2];
+  if (!(w_M_t[2][3] < 0.5 * (upright_top + lying_half_width))) return std::nullopt;
+  const double nx = w_M_t[0][2], ny = w_M_t[1][2];
+  const double horizontal = std::hypot(nx, ny);
+  if (horizontal < std::sqrt(0.5)) return std::nullopt;  // normal more than 45 deg off the horizontal
+  const double ux = nx / horizontal, uy = ny / horizontal;  // the tag's outward normal, level
+  // The centre: the tag's face is half the object's height (its z) from it, along the normal.
+  const double cx = w_M_t[0][3] - e[2] * ux, cy = w_M_t[1][3] - e[2] * uy;
+  LyingGrasp g;
+  g.top_above_centre = lying_half_width;
+  // A can's pads close across its diameter, perpendicular to its axis (the normal); a box's
+  // across the faces the normal leaves through.
+  const bool across_axis = object.shape == sim::ObjectShape::kCylinder;
+  const double yaw = std::atan2(uy, ux) + (across_axis ? M_PI / 2 : 0.0);
+  // The centre rests half the width above the table, the top a full width.
+  g.w_M_top = vpHomogeneousMatrix(cx, cy, 2 * lying_half_width, 0, 0, yaw);
+  if (across_axis) {
+    g.half_extents = {e[0], e[2], e[0]};
+  } else {
+    g.half_extents = {e[2], std::max(e[0], e[1]), lying_half_width};
+  }
+  return g;
+}
+
+control::SkillTask lying_pick_place_task(const LyingGrasp& grasp, const sim::BinConfig& bin,
+                                         const vpHomogeneousMatrix& k_M_slot) {
+  control::SkillTask task;
+  task.blind = true;
+  task.grasp_height = -grasp.top_above_centre;
+  task.grasp_yaw = 0.0;  // the virtual tag's x is the pads' axis already
+  task.grasp_offset = 0.0;
+  task.place_height = grasp.top_above_centre + 0.01;
+  task.held_half_extents = grasp.half_extents;
+  task.tag_M_place = sim::bin_M_tag(bin).inverse() * k_M_slot;
+  task.tag_M_place[2][3] = 0.0;
+  return task;
+}
+
+}  // namespace vbc::app

@@ -1,0 +1,100 @@
+// lying_grasp (app/loop/lying_object.hpp): a box or a can lying on its side is told from an
+// upright one by its tag's height, and its grasp comes from its geometry: the expectations are
+// the centre, top and pad axis computed by hand from the object's size and the tag's pose.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <visp3/core/vpThetaUVector.h>
+
+#include "vbc/app/loop/lying_object.hpp"
+
+namespace {
+
+using namespace vbc;
+
+// A camera 1 m away looking down at 45 degrees onto the table.
+vpHomogeneousMatrix w_M_c() {
+  return vpHomogeneousMatrix(vpTranslationVector(1.0, 0.0, 0.8), vpRotationMatrix(vpThetaUVector(0, 0, -M_PI / 2))) *
+         vpHomogeneousMatrix(vpTranslationVector(), vpRotationMatrix(vpThetaUVector(-3 * M_PI / 4, 0, 0)));
+}
+
+sim::ObjectConfig can() {
+  sim::ObjectConfig o;
+  o.shape = sim::ObjectShape::kCylinder;
+  o.size = {0.05, 0.0, 0.07};  // diameter, unused, height (as the scenario reader fills it)
+  return o;
+}
+
+sim::ObjectConfig cube() {
+  sim::ObjectConfig o;
+  o.shape = sim::ObjectShape::kBox;
+  o.size = {0.04, 0.04, 0.04};
+  return o;
+}
+
+// A tag at `centre` whose outward normal is horizontal at `heading` (its x straight up).
+vpHomogeneousMatrix side_tag(const vpTranslationVector& centre, double heading) {
+  const vpHomogeneousMatrix turn(0, 0, 0, 0, 0, heading);              // about the world's z
+  const vpHomogeneousMatrix face(0, 0, 0, 0, M_PI / 2, 0);             // z from up to +x
+  vpHomogeneousMatrix w_M_t = turn * face;
+  for (unsigned i = 0; i < 3; ++i) w_M_t[i][3] = centre[i];
+  return w_M_t;
+}
+
+perception::TagPose seen(const vpHomogeneousMatrix& w_M_t) {
+  perception::TagPose pose;
+  pose.c_M_t = w_M_c().inverse() * w_M_t;
+  return pose;
+}
+
+TEST(LyingGrasp, ACanOnItsSideIsGraspedAcrossItsAxisAtItsCentre) {
+  const double heading = 0.6;
+  const vpTranslationVector centre(0.40, 0.10, 0.025);  // a lying can rests on its radius
+  const vpTranslationVector tag = centre + vpTranslationVector(0.035 * std::cos(heading), 0.035 * std::sin(heading), 0);
+  perception::TagPose pose = seen(side_tag(tag, heading));
+  // IPPE's other solution, nearer the vertical, is not the one taken.
+  pose.has_alternative = true;
+  pose.alternative_c_M_t = w_M_c().inverse() * vpHomogeneousMatrix(tag[0], tag[1], tag[2], 0.3, 0, 0);
+  const auto g = app::lying_grasp(can(), pose, w_M_c());
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->top_above_centre, 0.025, 1e-12);
+  EXPECT_NEAR(g->w_M_top[0][3], centre[0], 1e-9);
+  EXPECT_NEAR(g->w_M_top[1][3], centre[1], 1e-9);
+  EXPECT_NEAR(g->w_M_top[2][3], 0.05, 1e-9);  // the can's top, a diameter above the table
+  EXPECT_NEAR(g->w_M_top[2][2], 1.0, 1e-9);    // z up
+  // The pads close across the axis: the virtual tag's x is perpendicular to the heading.
+  EXPECT_NEAR(g->w_M_top[0][0] * std::cos(heading) + g->w_M_top[1][0] * std::sin(heading), 0.0, 1e-9);
+  EXPECT_NEAR(g->half_extents[0], 0.025, 1e-12);
+  EXPECT_NEAR(g->half_extents[1], 0.035, 1e-12);
+  const control::SkillTask task = app::lying_pick_place_task(*g, sim::BinConfig{}, vpHomogeneousMatrix());
+  EXPECT_TRUE(task.blind);
+  EXPECT_NEAR(task.grasp_height, -0.025, 1e-12);
+}
+
+TEST(LyingGrasp, ABoxOnItsSideIsGraspedAcrossTheFacesItsTagNormalLeaves) {
+  const double heading = -2.0;
+  const vpTranslationVector centre(0.30, -0.15, 0.02);
+  const vpTranslationVector tag = centre + vpTranslationVector(0.02 * std::cos(heading), 0.02 * std::sin(heading), 0);
+  const auto g = app::lying_grasp(cube(), seen(side_tag(tag, heading)), w_M_c());
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->w_M_top[0][3], centre[0], 1e-9);
+  EXPECT_NEAR(g->w_M_top[1][3], centre[1], 1e-9);
+  EXPECT_NEAR(g->w_M_top[2][3], 0.04, 1e-9);
+  EXPECT_NEAR(std::fabs(g->w_M_top[0][0] * std::cos(heading) + g->w_M_top[1][0] * std::sin(heading)), 1.0, 1e-9);
+}
+
+TEST(LyingGrasp, UprightObjectsAndPensAreNotLying) {
+  // Upright: the tag on top, at the object's full height, facing up.
+  EXPECT_FALSE(app::lying_grasp(can(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.07, 0, 0, 0.3)), w_M_c()).has_value());
+  EXPECT_FALSE(app::lying_grasp(cube(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.04, 0, 0, 0.3)), w_M_c()).has_value());
+  // Low but facing up (a normal more than 45 degrees off the horizontal): not sure, not lying.
+  EXPECT_FALSE(app::lying_grasp(can(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.025, 0.2, 0, 0)), w_M_c()).has_value());
+  // A pen has no other side to lie on.
+  sim::ObjectConfig pen;
+  pen.shape = sim::ObjectShape::kPen;
+  pen.size = {0.12, 0.034, 0};
+  EXPECT_FALSE(app::lying_grasp(pen, seen(side_tag(vpTranslationVector(0.4, 0.1, 0.017), 0.0)), w_M_c()).has_value());
+}
+
+}  // namespace
