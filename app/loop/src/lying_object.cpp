@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vbc/app/loop/servo_driver.hpp"
+
 namespace vbc::app {
 
 std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const perception::TagPose& pose,
@@ -49,8 +51,7 @@ control::SkillTask lying_pick_place_task(const LyingGrasp& grasp, const sim::Bin
   task.grasp_offset = 0.0;
   task.place_height = grasp.top_above_centre + 0.01;
   task.held_half_extents = grasp.half_extents;
-  task.tag_M_place = sim::bin_M_tag(bin).inverse() * k_M_slot;
-  task.tag_M_place[2][3] = 0.0;
+  task.tag_M_place = bin_tag_M_place(bin, k_M_slot);
   return task;
 }
 

@@ -40,6 +40,12 @@ double grasp_offset(const sim::ObjectConfig& o) {
   return o.shape == sim::ObjectShape::kPen ? 0.25 * o.size[0] : 0.0;
 }
 
+vpHomogeneousMatrix bin_tag_M_place(const sim::BinConfig& bin, const vpHomogeneousMatrix& k_M_slot) {
+  vpHomogeneousMatrix tag_M_place = sim::bin_M_tag(bin).inverse() * k_M_slot;
+  tag_M_place[2][3] = 0.0;
+  return tag_M_place;
+}
+
 control::SkillTask pick_place_task(const sim::ObjectConfig& object, const sim::BinConfig& bin,
                                    const vpHomogeneousMatrix& k_M_slot) {
   control::SkillTask task;
@@ -51,8 +57,7 @@ control::SkillTask pick_place_task(const sim::ObjectConfig& object, const sim::B
   const std::array<double, 3> e = sim::half_extents(object);
   const bool turned = std::fabs(std::sin(task.grasp_yaw)) > 0.5;
   task.held_half_extents = {turned ? e[1] : e[0], turned ? e[0] : e[1], e[2]};
-  task.tag_M_place = sim::bin_M_tag(bin).inverse() * k_M_slot;
-  task.tag_M_place[2][3] = 0.0;
+  task.tag_M_place = bin_tag_M_place(bin, k_M_slot);
   return task;
 }
 

@@ -10,6 +10,7 @@
 /// full height, a lying one's at half its width. The normal, of the two solutions of the
 /// planar ambiguity the one nearer the horizontal, gives the direction it lies in.
 
+#include <array>
 #include <optional>
 
 #include <visp3/core/vpHomogeneousMatrix.h>

@@ -40,6 +40,10 @@ std::vector<vpHomogeneousMatrix> bin_slots(const sim::BinConfig& bin, std::size_
 /// 0 for the other shapes [m].
 double grasp_offset(const sim::ObjectConfig& object);
 
+/// SkillTask::tag_M_place of the slot k_M_slot of `bin`: in the bin tag's frame, at the tag's
+/// level.
+vpHomogeneousMatrix bin_tag_M_place(const sim::BinConfig& bin, const vpHomogeneousMatrix& k_M_slot);
+
 /// The geometry of picking `object` (class data: its shape and size) and placing it at
 /// k_M_slot in `bin`: pads around the object's middle (a pen off-centre, grasp_offset), across
 /// its narrow side; set down 1 cm above the bin floor; the place point from the bin tag.
