@@ -11,5 +11,6 @@ vbc_add_component(control
     src/pick_place_skill.cpp
     src/servo_config.cpp
     src/skill_config.cpp
+    src/straight_move.cpp
     src/visual_servo.cpp
   PUBLIC_DEPS visp_core visp_visual_features visp_vs Eigen3::Eigen)

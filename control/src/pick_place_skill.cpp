@@ -7,11 +7,11 @@
 #include <stdexcept>
 
 #include <visp3/core/vpPoint.h>
-#include <visp3/core/vpThetaUVector.h>
 
 #include "vbc/control/command_limits.hpp"
 #include "vbc/control/damped_inverse.hpp"
 #include "vbc/control/desired_pose.hpp"
+#include "vbc/control/straight_move.hpp"
 
 namespace vbc::control {
 namespace {
@@ -463,49 +463,14 @@ bool PickPlaceSkill::straight_move(const SkillObservation& obs, SkillCommand& ou
     hold(out, obs);
     return false;
   }
-  const vpHomogeneousMatrix b_M_g = obs.b_M_e * e_M_g_;
-  const vpTranslationVector err = b_M_g_goal_.getTranslationVector() - b_M_g.getTranslationVector();
-  const double dist = err.frobeniusNorm();
-  out.move_remaining = dist;
-  // TCP twist in the base frame: toward the goal at move_speed, slowing near it, and turning
-  // toward the goal's orientation at move_gain.
-  const double speed = std::min(config_.move_speed, config_.move_gain * dist);
-  vpColVector v_b(3, 0.0);
-  if (dist > 0) {
-    for (unsigned int i = 0; i < 3; ++i) v_b[i] = err[i] / dist * speed;
-  }
-  const vpThetaUVector tu(b_M_g.getRotationMatrix().t() * b_M_g_goal_.getRotationMatrix());
-  const vpColVector w_g = config_.move_gain * vpColVector(tu);
-  const vpColVector w_b = vpMatrix(b_M_g.getRotationMatrix()) * w_g;
-  // Flange twist: v_e = v_g + w x (p_e - p_g), then in the flange frame.
-  const vpTranslationVector d = obs.b_M_e.getTranslationVector() - b_M_g.getTranslationVector();
-  vpColVector v_e_b(3);
-  v_e_b[0] = v_b[0] + w_b[1] * d[2] - w_b[2] * d[1];
-  v_e_b[1] = v_b[1] + w_b[2] * d[0] - w_b[0] * d[2];
-  v_e_b[2] = v_b[2] + w_b[0] * d[1] - w_b[1] * d[0];
-  const vpMatrix e_R_b = vpMatrix(obs.b_M_e.getRotationMatrix().t());
-  vpColVector e_v_e(6);
-  e_v_e.insert(0, e_R_b * v_e_b);
-  e_v_e.insert(3, e_R_b * w_b);
-  const DampedInverse inv = damped_pseudo_inverse(obs.e_J_e, config_.servo.singular_threshold,
-                                                  config_.servo.max_damping);
-  vpColVector qdot = inv.inverse * e_v_e;
-  saturate_velocity(qdot, config_.servo.max_joint_velocity);
-  limit_acceleration(qdot, qdot_prev_, config_.servo.max_joint_acceleration,
-                     config_.servo.period);
-  if (obs.q_min.size() > 0) {
-    JointClamp clamp;
-    clamp.margin = config_.servo.joint_limit_margin;
-    clamp.max_velocity = config_.servo.max_joint_velocity;
-    clamp.max_acceleration = config_.servo.max_joint_acceleration;
-    clamp.period = config_.servo.period;
-    clamp_to_joint_limits(qdot, obs.q, obs.q_min, obs.q_max, clamp);
-  }
-  if (!finite(qdot)) {
+  const StraightMoveArm arm{obs.b_M_e, obs.e_J_e, obs.q, obs.q_min, obs.q_max};
+  const std::optional<StraightMoveStep> step = straight_move_step(config_, arm, e_M_g_, b_M_g_goal_, qdot_prev_);
+  out.move_remaining = step ? step->remaining_m : 0.0;
+  if (!step) {
     hold(out, obs);
     return false;
   }
-  out.qdot = qdot;
+  out.qdot = step->qdot;
   return true;
 }
 

@@ -84,17 +84,49 @@ TEST(LyingGrasp, ABoxOnItsSideIsGraspedAcrossTheFacesItsTagNormalLeaves) {
   EXPECT_NEAR(std::fabs(g->w_M_top[0][0] * std::cos(heading) + g->w_M_top[1][0] * std::sin(heading)), 1.0, 1e-9);
 }
 
-TEST(LyingGrasp, UprightObjectsAndPensAreNotLying) {
+sim::ObjectConfig pen() {
+  sim::ObjectConfig o;
+  o.shape = sim::ObjectShape::kPen;
+  o.size = {0.12, 0.034, 0};  // length, diameter
+  return o;
+}
+
+TEST(LyingGrasp, APenRolledAboutItsLengthIsGraspedAcrossItFromAbove) {
+  // Rolled a quarter turn: its tag faces sideways at its radius from the axis, which runs
+  // perpendicular to the tag's normal; the pads close along the normal, across the pen.
+  const double heading = 0.4;
+  const vpTranslationVector centre(0.25, 0.30, 0.017);
+  const vpTranslationVector tag = centre + vpTranslationVector(0.017 * std::cos(heading), 0.017 * std::sin(heading), 0);
+  const auto g = app::lying_grasp(pen(), seen(side_tag(tag, heading)), w_M_c());
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->w_M_top[0][3], centre[0], 1e-9);
+  EXPECT_NEAR(g->w_M_top[1][3], centre[1], 1e-9);
+  EXPECT_NEAR(g->w_M_top[2][3], 0.034, 1e-9);  // its top, a diameter above the table
+  EXPECT_NEAR(g->w_M_top[0][0] * std::cos(heading) + g->w_M_top[1][0] * std::sin(heading), 1.0, 1e-9);
+  EXPECT_NEAR(g->half_extents[0], 0.017, 1e-12);  // across the pads: its radius
+  EXPECT_NEAR(g->half_extents[1], 0.06, 1e-12);   // its half length
+}
+
+TEST(LyingGrasp, UprightObjectsAreNotLying) {
   // Upright: the tag on top, at the object's full height, facing up.
   EXPECT_FALSE(app::lying_grasp(can(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.07, 0, 0, 0.3)), w_M_c()).has_value());
   EXPECT_FALSE(app::lying_grasp(cube(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.04, 0, 0, 0.3)), w_M_c()).has_value());
   // Low but facing up (a normal more than 45 degrees off the horizontal): not sure, not lying.
   EXPECT_FALSE(app::lying_grasp(can(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.025, 0.2, 0, 0)), w_M_c()).has_value());
-  // A pen has no other side to lie on.
-  sim::ObjectConfig pen;
-  pen.shape = sim::ObjectShape::kPen;
-  pen.size = {0.12, 0.034, 0};
-  EXPECT_FALSE(app::lying_grasp(pen, seen(side_tag(vpTranslationVector(0.4, 0.1, 0.017), 0.0)), w_M_c()).has_value());
+  // A pen with its tag on top (at its diameter), and one rolled an eighth of a turn, whose
+  // tag is still higher than at a sixth: grasped by the tag as usual.
+  EXPECT_FALSE(app::lying_grasp(pen(), seen(vpHomogeneousMatrix(0.4, 0.1, 0.034, 0, 0, 0.3)), w_M_c()).has_value());
+  const double roll = M_PI / 4;
+  EXPECT_FALSE(app::lying_grasp(pen(),
+                                seen(vpHomogeneousMatrix(0.4, 0.1 + 0.017 * std::sin(roll), 0.017 * (1 + std::cos(roll)),
+                                                         -roll, 0, 0)),
+                                w_M_c())
+                   .has_value());
+  // A sphere has no other side to lie on.
+  sim::ObjectConfig ball;
+  ball.shape = sim::ObjectShape::kSphere;
+  ball.size = {0.04, 0, 0};
+  EXPECT_FALSE(app::lying_grasp(ball, seen(side_tag(vpTranslationVector(0.4, 0.1, 0.02), 0.0)), w_M_c()).has_value());
 }
 
 }  // namespace

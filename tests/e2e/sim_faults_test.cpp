@@ -97,6 +97,36 @@ TEST_F(SimFaultsCli, TheExpertWaitsForAnObjectTheSceneCameraHasNotFoundYet) {
   for (const json& p : report["episodes_detail"][0]["placed"]) EXPECT_TRUE(p["correct"].get<bool>()) << p.dump();
 }
 
+// Under slip, seed 7529's blue can falls in lift and lies on its side with its tag facing away
+// from the scene camera, which never finds it again. The expert used to wait at home for it
+// until the time limit; its wrist camera now looks for it around where it fell
+// (app/loop/fallen_object_search.hpp), finds it lying, and grasps it blind.
+TEST_F(SimFaultsCli, TheWristCameraFindsAFallenObjectTheSceneCameraCannotSee) {
+  const fs::path out = dir_ / "slip.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy expert --seed 7529 --episodes 1 --faults slip=0.05 --json " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the wrist camera found blue_can"));
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_GE(report["episodes_detail"][0]["grasps_slipped"].get<int>(), 1);
+  for (const json& p : report["episodes_detail"][0]["placed"]) EXPECT_TRUE(p["correct"].get<bool>()) << p.dump();
+}
+
+// The learned policy under slip, seed 7512: its pen falls in transport and the scene camera
+// does not find its tag again; the wrist camera's tour finds it, and the skill takes it again
+// after a homing move. The first version of this recovery commanded zero speed on the tick it
+// ended, a jump from the tour's speeds at 30 rad/s^2.
+TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
+  const fs::path out = dir_ / "learned_slip.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " + std::string(VBC_ASSETS_DIR) +
+                             "/models/default --seed 7512 --episodes 1 --faults slip=0.05 --json " + out.string());
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 3"));
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
+  EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
+}
+
 TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {
   const auto r = run_command(vbc() + " sim --scenario " + (dir_ / "short.yaml").string() +
                              " --policy expert --faults drop=1.5");

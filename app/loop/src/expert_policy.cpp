@@ -11,6 +11,7 @@
 
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/command_in_force.hpp"
+#include "vbc/app/loop/fallen_object_search.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/lying_object.hpp"
@@ -117,7 +118,13 @@ struct ExpertPolicy::Episode {
   std::vector<bool> fell;  // per object: it fell from the gripper (and may lie on its side)
   std::vector<std::optional<LyingGrasp>> lying;  // per object that fell: lying, as last seen
   std::optional<LyingGrasp> target_lying;  // the target lies on its side: grasped blind
+  // Per object that fell and is not looked for yet: the point below the TCP when it fell, on
+  // the table, in the base frame.
+  std::vector<std::optional<vpTranslationVector>> fell_at;
+  std::unique_ptr<FallenObjectSearch> search;  // the wrist camera's tour around fell_at
+  int searched = -1;  // the object the tour looks for
   bool waiting = false;  // every object left is one the scene camera has not found (yet)
+  std::optional<double> still_since;  // waiting at home since
   bool finished = false;
   int attempts = 0;
   Phase phase = Phase::kApproach;
@@ -141,6 +148,11 @@ ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
                                 ". Violated constraint: max_attempts >= 1");
   }
   config_.home.validate();
+  config_.search.validate();
+  if (!(config_.search_after_s >= 0 && std::isfinite(config_.search_after_s))) {
+    throw std::invalid_argument("ExpertConfig::search_after_s = " + std::to_string(config_.search_after_s) +
+                                ". Violated constraint: search_after_s >= 0");
+  }
   if (!(config_.goal_dwell_s >= 0 && std::isfinite(config_.goal_dwell_s))) {
     throw std::invalid_argument("ExpertConfig::goal_dwell_s = " + std::to_string(config_.goal_dwell_s) +
                                 ". Violated constraint: goal_dwell_s >= 0");
@@ -232,6 +244,7 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   ep->handled.assign(cell.objects.size(), false);
   ep->fell.assign(cell.objects.size(), false);
   ep->lying.assign(cell.objects.size(), std::nullopt);
+  ep->fell_at.assign(cell.objects.size(), std::nullopt);
   for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
   perception::TagDetectorConfig d = config_.detector;
   d.families = scenario_tag_families(cell);
@@ -275,6 +288,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
     };
     const double period = 1.0 / ep.scenario->control_rate;
     const vpHomogeneousMatrix e_M_c = arm->e_M_c();
+    if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, e_M_c, config_.search);
 
     // Fixed scene camera: rough tag poses in the arm base, kept when a tag is hidden.
     if (ep.scene >= 0 && ep.ticks % config_.scene_every == 0 &&
@@ -354,10 +368,13 @@ Action ExpertPolicy::decide(const Observation& obs) {
           ep.scene_tags.erase(std::remove_if(ep.scene_tags.begin(), ep.scene_tags.end(),
                                              [&](const auto& e) { return same_tag(e.first, tag); }),
                               ep.scene_tags.end());
-          spdlog::debug("expert: {} dropped, waiting to see it again",
-                        truth.objects[static_cast<std::size_t>(ep.target)].name);
+          spdlog::debug("expert: t {:.2f} s, {} dropped in {}, waiting to see it again", obs.t,
+                        truth.objects[static_cast<std::size_t>(ep.target)].name, control::phase_name(ep.phase));
           ep.dropped = true;
           ep.fell[static_cast<std::size_t>(ep.target)] = true;
+          vpHomogeneousMatrix w_M_tcp = truth.w_M_b * arm->b_M_e() * truth.e_M_tcp;
+          w_M_tcp[2][3] = 0;  // on the table below
+          ep.fell_at[static_cast<std::size_t>(ep.target)] = (truth.w_M_b.inverse() * w_M_tcp).getTranslationVector();
           ep.lying[static_cast<std::size_t>(ep.target)].reset();
           ep.object_over = true;
         }
@@ -391,11 +408,14 @@ Action ExpertPolicy::decide(const Observation& obs) {
       } else if (ep.target < 0) {
         if (!ep.waiting) {  // out of the scene camera's way, then still
           ep.homing->start(command_in_force(ep.sent, arm->qdot()));
+          ep.still_since.reset();
           spdlog::debug("expert: waiting for the scene camera to find the objects left");
         }
         ep.waiting = true;
       } else {
         ep.waiting = false;
+        ep.search->stop();
+        ep.searched = -1;
         const sim::ObjectConfig& o = truth.objects[static_cast<std::size_t>(ep.target)].config;
         const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[static_cast<std::size_t>(ep.target)])].config;
         ep.driver = std::make_unique<ServoDriver>(
@@ -416,7 +436,60 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
       }
     }
+    // The wrist camera's tags this tick (a lost frame: the last ones, for a few ticks).
+    auto wrist_tags = [&](std::vector<perception::TagDetection>* tags) {
+      bool seen = static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
+      if (seen) {
+        need_search_windows(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector);
+        ScopedStage stage(obs.profile, "policy/tag detection wrist");
+        *tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
+      }
+      return ep.wrist_hold.update(seen, *tags);
+    };
     if (ep.waiting) {
+      // A fallen object the scene camera has not found where it fell: once the scene camera
+      // has had its looks from a clear view, the wrist camera tours the place it fell from.
+      if (!ep.homing->active() && !ep.still_since) ep.still_since = obs.t;
+      if (!ep.search->active() && ep.still_since && obs.t - *ep.still_since >= config_.search_after_s) {
+        for (std::size_t i = 0; i < n && !ep.search->active(); ++i) {
+          if (!ep.fell_at[i] || ep.handled[i] || known(i)) continue;
+          spdlog::debug("expert: t {:.2f} s, looking for {} with the wrist camera", obs.t, truth.objects[i].name);
+          ep.search->start(*ep.fell_at[i], *arm, command_in_force(ep.sent, arm->qdot()));
+          ep.fell_at[i].reset();  // one tour per fall
+          ep.searched = static_cast<int>(i);
+        }
+      }
+      if (ep.search->active()) {
+        const auto i = static_cast<std::size_t>(ep.searched);
+        const sim::ObjectConfig& o = truth.objects[i].config;
+        std::vector<perception::TagDetection> tags;
+        if (wrist_tags(&tags)) {
+          for (const perception::TagDetection& d : tags) {
+            if (!same_tag(d, o.tag)) continue;
+            try {
+              const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
+              const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, o.tag.size);
+              const vpHomogeneousMatrix w_M_c = truth.w_M_b * arm->b_M_e() * e_M_c;
+              ep.lying[i] = lying_grasp(o, pose, w_M_c);
+              ep.scene_tags.emplace_back(d, truth.w_M_b.inverse() * level_tag_pose(pose, w_M_c));
+              spdlog::debug("expert: t {:.2f} s, the wrist camera found {} at viewpoint {}{}", obs.t,
+                            truth.objects[i].name, ep.search->viewpoint(), ep.lying[i] ? ", lying on its side" : "");
+              ep.search->stop();
+            } catch (const std::exception&) {
+            }
+            break;
+          }
+        }
+        if (ep.search->active()) {
+          action.qdot = ep.search->tick(*arm, period);
+          action.gripper = config_.skill.gripper_open;
+          action.phase = std::string(control::phase_name(Phase::kApproach));
+          action.target_object = truth.objects[i].name;
+          return action;
+        }
+        ep.homing->start(command_in_force(ep.sent, arm->qdot()));  // found or not: home, then wait
+        ep.still_since.reset();
+      }
       const auto qdot = ep.homing->active() ? ep.homing->tick(arm->q(), period) : std::nullopt;
       action.qdot = qdot ? *qdot : braking_stop(ep.sent, arm->dof(), config_.skill.servo.max_joint_acceleration, period);
       action.gripper = config_.skill.gripper_open;
@@ -447,14 +520,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
     const sim::ObjectConfig& o = truth.objects[t].config;
     const sim::BinConfig& bin = truth.bins[static_cast<std::size_t>(ep.bin_of[t])].config;
     std::vector<perception::TagDetection> tags;
-    bool wrist_seen =
-        static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
-    if (wrist_seen) {
-      need_search_windows(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector);
-      ScopedStage stage(obs.profile, "policy/tag detection wrist");
-      tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
-    }
-    wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
+    const bool wrist_seen = wrist_tags(&tags);
     ScopedStage servo_stage(obs.profile, "policy/servo");
     if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
     std::optional<vpHomogeneousMatrix> b_M_target;

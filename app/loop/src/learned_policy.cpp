@@ -14,8 +14,10 @@
 #include "vbc/app/io/class_bins.hpp"
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/loop/command_in_force.hpp"
+#include "vbc/app/loop/fallen_object_search.hpp"
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
+#include "vbc/app/loop/lying_object.hpp"
 #include "vbc/app/loop/object_roi.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
@@ -55,7 +57,10 @@ void LearnedPolicyConfig::validate() const {
   if (scene_every < 1) fail("scene_every", scene_every, "scene_every >= 1");
   if (class_frames < 1) fail("class_frames", class_frames, "class_frames >= 1");
   if (!(give_up_s > 0)) fail("give_up_s", give_up_s, "give_up_s > 0");
+  if (!(fall_settle_s >= 0 && std::isfinite(fall_settle_s))) fail("fall_settle_s", fall_settle_s, "fall_settle_s >= 0");
+  if (!(search_after_s >= 0 && std::isfinite(search_after_s))) fail("search_after_s", search_after_s, "search_after_s >= 0");
   home.validate();
+  search.validate();
 }
 
 struct LearnedPolicy::Model {
@@ -70,6 +75,8 @@ struct Track {
   std::vector<double> votes;  // per model class
   int class_frames = 0;
   bool handled = false;
+  bool fell = false;                // it fell from the gripper, and may lie on its side
+  std::optional<LyingGrasp> lying;  // lying on its side, as last seen since it fell
   int cls() const {
     return static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
   }
@@ -95,6 +102,18 @@ struct LearnedPolicy::Episode {
   vpColVector camera_sum = vpColVector(6, 0.0);
   int camera_frames = 0;
   std::optional<vpHomogeneousMatrix> tcp_M_tag;  // the target's tag relative to the TCP while held
+  vpHomogeneousMatrix k_M_slot;  // the target's place in its bin
+  // The target fell from the gripper: the skill waits, out of the scene camera's way, until a
+  // camera has seen it where it fell (the scene camera, else the wrist camera's tour).
+  struct Fall {
+    vpTranslationVector b_point;  // below the TCP when it fell, on the table, base frame
+    double t = 0;
+    long settled_tick = 0;  // sightings from this tick on are of the object at rest
+    bool searched = false;
+  };
+  std::optional<Fall> fall;
+  std::unique_ptr<FallenObjectSearch> search;
+  std::optional<LyingGrasp> target_lying;  // the skill grasps the target blind, lying
   std::vector<int> started_in_bin;
   int target = -1;
   std::optional<control::SkillCommand> last;
@@ -261,6 +280,7 @@ void LearnedPolicy::look(const Observation& obs) {
       }
       it->w_M_t = w_M_t;
       it->seen_tick = ep.ticks;
+      if (it->fell) it->lying = lying_grasp(ep.classes.geometry[static_cast<std::size_t>(it->cls())], pose, w_M_s);
       seen.push_back(static_cast<std::size_t>(it - ep.tracks.begin()));
       ep.last_object_seen_t = obs.t;
     } catch (const std::exception&) {
@@ -423,6 +443,8 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
     const ScenarioCamera& wrist = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
     ep.driver = std::make_unique<ServoDriver>(config_.skill, wrist.view.cam, obs.arm->e_M_c(), obs.e_M_tcp);
   }
+  ep.k_M_slot = k_M_slot;
+  ep.target_lying.reset();
   ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
                    1.0 / ep.scenario->control_rate);
   ep.decider->start_object();
@@ -433,6 +455,97 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   spdlog::debug("learned: target tag {} as '{}' (votes {:.2f}) into '{}'", t.tag.id, ep.classes.classes[c],
                 t.votes[c], cell.bins[b].name);
   return true;
+}
+
+// The target fell: home, out of the scene camera's way; once the scene camera has seen it at
+// rest, or the wrist camera's tour around where it fell has (or has not), the skill takes it
+// again from approach, blind if it lies on its side (after a homing move). Returns true when
+// the policy goes on this tick; false with `action` set while it waits.
+bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
+  Episode& ep = *ep_;
+  const sim::ArmInterface& arm = *obs.arm;
+  const double period = 1.0 / ep.scenario->control_rate;
+  Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+  Episode::Fall& fall = *ep.fall;
+  bool found = t.seen_tick >= fall.settled_tick;
+  if (!found && ep.search && ep.search->active()) {
+    const auto wrist = static_cast<std::size_t>(ep.wrist);
+    std::vector<perception::TagDetection> tags;
+    bool seen = wrist < obs.images.size() && !obs.images[wrist].empty();
+    if (seen) {
+      need_search_windows(obs, wrist, *ep.wrist_detector);
+      ScopedStage stage(obs.profile, "policy/tag detection wrist");
+      tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
+    }
+    if (ep.wrist_hold.update(seen, tags)) {
+      for (const perception::TagDetection& d : tags) {
+        if (!same_tag(d, t.tag)) continue;
+        try {
+          const perception::TagPose pose =
+              perception::estimate_tag_pose(d.corners, (*obs.cameras)[wrist].view.cam, t.tag.size);
+          const vpHomogeneousMatrix w_M_c = ep.scenario->sim.arm.w_M_b * arm.b_M_e() * arm.e_M_c();
+          t.w_M_t = level_tag_pose(pose, w_M_c);
+          t.lying = lying_grasp(ep.classes.geometry[static_cast<std::size_t>(t.cls())], pose, w_M_c);
+          t.seen_tick = ep.ticks;
+          found = true;
+          spdlog::debug("learned: t {:.2f} s, the wrist camera found tag {}{}", obs.t, t.tag.id,
+                        t.lying ? ", lying on its side" : "");
+        } catch (const std::exception&) {
+        }
+        break;
+      }
+    }
+  }
+  const bool tour_over = fall.searched && !(ep.search && ep.search->active());
+  const auto c = static_cast<std::size_t>(t.cls());
+  const auto b = static_cast<std::size_t>(ep.classes.bin[c]);
+  const sim::BinConfig& bin = ep.scenario->sim.bins[b];
+  if (found && inside_bin(bin, bin_pose(b), object_from_tag(ep.classes.geometry[c], t.w_M_t))) {
+    // It fell into its bin (in transport, above it): placed.
+    spdlog::debug("learned: t {:.2f} s, tag {} fell into its bin", obs.t, t.tag.id);
+    t.handled = true;
+    ep.target = -1;
+    ep.fall.reset();
+    if (ep.search) ep.search->stop();
+    ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    const auto qdot = ep.homing->tick(arm.q(), period);
+    action->qdot = qdot ? *qdot : braking_stop(ep.sent, arm.dof(), config_.skill.servo.max_joint_acceleration, period);
+    action->gripper = config_.skill.gripper_open;
+    action->phase = std::string(control::phase_name(Phase::kRetreat));
+    return false;
+  }
+  if (found || tour_over) {
+    ep.target_lying = t.lying;
+    ep.driver->start(t.tag, bin.tag,
+                     t.lying ? lying_pick_place_task(*t.lying, bin, ep.k_M_slot)
+                             : pick_place_task(ep.classes.geometry[c], bin, ep.k_M_slot),
+                     period);
+    ep.decider->start_object();  // a slip is not a failed attempt
+    ep.last.reset();
+    ep.tcp_M_tag.reset();
+    if (ep.search) ep.search->stop();
+    ep.fall.reset();
+    ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    spdlog::debug("learned: t {:.2f} s, tag {} taken again{}", obs.t, t.tag.id,
+                  found ? (t.lying ? ", lying on its side: blind" : "") : ", not seen again");
+    return true;  // homing from this tick on
+  }
+  action->gripper = config_.skill.gripper_open;
+  action->phase = std::string(control::phase_name(Phase::kApproach));
+  if (ep.search && ep.search->active()) {
+    action->qdot = ep.search->tick(arm, period);
+    return false;
+  }
+  const auto qdot = ep.homing->active() ? ep.homing->tick(arm.q(), period) : std::nullopt;
+  action->qdot = qdot ? *qdot : braking_stop(ep.sent, arm.dof(), config_.skill.servo.max_joint_acceleration, period);
+  if (!qdot && obs.t - fall.t >= config_.fall_settle_s + config_.search_after_s) {
+    // Not seen at rest from a clear view: the wrist camera looks around where it fell.
+    if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, arm.e_M_c(), config_.search);
+    ep.search->start(fall.b_point, arm, command_in_force(ep.sent, arm.qdot()));
+    fall.searched = true;
+    spdlog::debug("learned: t {:.2f} s, looking for tag {} with the wrist camera", obs.t, t.tag.id);
+  }
+  return false;
 }
 
 Action LearnedPolicy::act(const Observation& obs) {
@@ -457,16 +570,34 @@ Action LearnedPolicy::decide(const Observation& obs) {
     if (ep.ticks == 0) ep.homing->set_home(arm->q());
     ++ep.ticks;
 
-    if (!ep.finished && ep.target >= 0) {
+    if (!ep.finished && ep.target >= 0 && !ep.fall) {
       const PhaseDecision d = ep.decider->update(ep.last ? &*ep.last : nullptr, arm->holding(), obs.t);
       if (d.change != PhaseChange::kNone) {
         static constexpr const char* kWhy[] = {"", "cnn", "fallback", "retry", "release"};
-        spdlog::debug("learned: t {:.2f} s, tag {}: {} ({}), cnn at {}", obs.t,
+        const bool failed = ep.last && ep.last->status == control::SkillStatus::kFailed;
+        spdlog::debug("learned: t {:.2f} s, tag {}: {} ({}{}{}), cnn at {}", obs.t,
                       ep.tracks[static_cast<std::size_t>(ep.target)].tag.id,
                       d.object_done ? "done" : d.object_failed ? "given up" : control::phase_name(d.phase),
-                      kWhy[static_cast<int>(d.change)], control::phase_name(ep.decider->cnn_phase()));
+                      kWhy[static_cast<int>(d.change)], failed ? ": " : "",
+                      failed ? control::failure_name(ep.last->failure) : "", control::phase_name(ep.decider->cnn_phase()));
       }
       if (d.restart_skill) ep.driver->restart_phase();
+      if (d.change == PhaseChange::kRetry && ep.was_holding && !arm->holding() && !d.object_failed) {
+        // Dropped: where it lies now is for the cameras to find, not the last sighting's.
+        Episode::Fall fall;
+        vpHomogeneousMatrix b_M_tcp = arm->b_M_e() * obs.e_M_tcp;
+        const vpHomogeneousMatrix w_M_below = ep.scenario->sim.arm.w_M_b * b_M_tcp;
+        b_M_tcp[2][3] -= w_M_below[2][3];  // the table top, world z = 0 (base z up)
+        fall.b_point = b_M_tcp.getTranslationVector();
+        fall.t = obs.t;
+        fall.settled_tick = ep.ticks + static_cast<long>(std::ceil(config_.fall_settle_s * ep.scenario->control_rate));
+        ep.fall = fall;
+        Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+        t.fell = true;
+        t.lying.reset();
+        ep.homing->start(command_in_force(ep.sent, arm->qdot()));
+        spdlog::debug("learned: t {:.2f} s, tag {} dropped, waiting to see it again", obs.t, t.tag.id);
+      }
       if (d.object_done || d.object_failed) {
         ep.tracks[static_cast<std::size_t>(ep.target)].handled = true;
         given_up_ += d.object_failed ? 1 : 0;
@@ -487,6 +618,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
       return action;
     }
     if (ep.target < 0) return action;  // still classifying what the scene camera shows
+    if (ep.fall && !recover_fallen(obs, &action)) return action;
     if (ep.homing->active()) {
       if (const auto qdot = ep.homing->tick(arm->q(), 1.0 / ep.scenario->control_rate)) {
         action.qdot = *qdot;  // the skill waits: no command of it yet, so the phase stays
@@ -498,7 +630,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
     const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
     const vpHomogeneousMatrix b_M_w = ep.scenario->sim.arm.w_M_b.inverse();
     std::optional<vpHomogeneousMatrix> b_M_target, b_M_bin;
-    if (!arm->holding()) b_M_target = b_M_w * t.w_M_t;
+    if (!arm->holding()) b_M_target = b_M_w * (ep.target_lying ? ep.target_lying->w_M_top : t.w_M_t);
     const auto b = static_cast<std::size_t>(ep.classes.bin[static_cast<std::size_t>(t.cls())]);
     const sim::BinConfig& bin = ep.scenario->sim.bins[b];
     // The bin tag as last seen by the scene camera, else where the scenario puts it.

@@ -9,9 +9,11 @@ namespace vbc::app {
 
 std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const perception::TagPose& pose,
                                       const vpHomogeneousMatrix& w_M_c) {
-  if (object.shape != sim::ObjectShape::kBox && object.shape != sim::ObjectShape::kCylinder) return std::nullopt;
+  if (object.shape == sim::ObjectShape::kSphere) return std::nullopt;
   const std::array<double, 3> e = sim::half_extents(object);
   // A box most likely lies on one of its larger sides: its smaller half width is the height.
+  // A pen lies along its x whatever it does; rolled about it, its tag faces sideways, and its
+  // smaller half width (its radius) is the height too.
   const double lying_half_width = object.shape == sim::ObjectShape::kCylinder ? e[0] : std::min(e[0], e[1]);
   vpHomogeneousMatrix w_M_t = w_M_c * pose.c_M_t;
   if (pose.has_alternative) {

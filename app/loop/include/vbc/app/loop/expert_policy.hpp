@@ -20,6 +20,7 @@
 
 #include "vbc/app/io/servo_plot.hpp"
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/fallen_object_search.hpp"
 #include "vbc/app/loop/loop_detector.hpp"
 #include "vbc/control/joint_homing.hpp"
 #include "vbc/control/pick_place_skill.hpp"
@@ -51,6 +52,11 @@ struct ExpertConfig {
   /// velocity and acceleration limits: steering straight from a bin to the next object could
   /// fold the arm.
   control::JointHomingConfig home;
+  /// A fallen object the scene camera has not found where it fell (`--faults slip`): the wrist
+  /// camera looks for it around the point it fell from, once the expert has waited still at
+  /// home this long for the scene camera [s].
+  FallenSearchConfig search;
+  double search_after_s = 1.0;
   /// One step of an explicit plan: put the object of this name into the bin of this name.
   struct PlanStep {
     std::string object, bin;

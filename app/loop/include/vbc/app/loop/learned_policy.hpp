@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vbc/app/loop/episode_runner.hpp"
+#include "vbc/app/loop/fallen_object_search.hpp"
 #include "vbc/app/loop/loop_detector.hpp"
 #include "vbc/app/loop/phase_decider.hpp"
 #include "vbc/control/joint_homing.hpp"
@@ -57,6 +58,12 @@ struct LearnedPolicyConfig {
   int scene_every = 3;      ///< look at the scene camera every this many ticks (>= 1)
   int class_frames = 5;     ///< classified scene frames before an object's class is settled
   double give_up_s = 5.0;   ///< done when no object tag was seen for this long [s]
+  /// A target that fell from the gripper (`--faults slip`): sightings this long after the fall
+  /// are of it at rest [s]; not seen then, the wrist camera looks for it around where it fell
+  /// (FallenObjectSearch), search_after_s later, once the arm is home.
+  double fall_settle_s = 1.0;
+  double search_after_s = 1.0;
+  FallenSearchConfig search;
 
   /// @throws std::invalid_argument "LearnedPolicyConfig::<field> = <v>. Violated constraint: ..."
   void validate() const;
@@ -98,6 +105,7 @@ class LearnedPolicy : public Policy {
   void locate_scene_camera(const Observation& obs, const std::vector<perception::TagDetection>& detections);
   vpHomogeneousMatrix bin_pose(std::size_t bin) const;
   bool choose_target(const Observation& obs);
+  bool recover_fallen(const Observation& obs, Action* action);
   static constexpr int kCameraFrames = 10;  ///< reference-tag sightings averaged for the camera pose
 
   std::filesystem::path model_dir_;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// An object that lies on its side, its tag on a vertical face: a box or a can that fell from
-/// the gripper (`--faults slip`) and tipped over. The skill grasps from above by the tag on an
+/// the gripper (`--faults slip`) and tipped over, or a pen that rolled about its length. The skill grasps from above by the tag on an
 /// object's top, which such an object no longer shows; its top is a side, grasped blind from
 /// the scene camera's estimate (SkillTask::blind).
 ///
@@ -34,10 +34,10 @@ struct LyingGrasp {
 /// @param object  its class data (shape and size)
 /// @param pose    the scene camera's estimate of its tag, both solutions
 /// @param w_M_c   the scene camera in the world (z up, the table top at z = 0)
-/// @returns the grasp of a box or a cylinder whose tag's centre lies nearer the height of a
-/// lying one's than an upright one's and whose chosen normal is within 45 degrees of the
-/// horizontal; std::nullopt otherwise (upright, unsure, or a pen or sphere, which have no other
-/// side to lie on).
+/// @returns the grasp of a box, a cylinder or a pen whose tag's centre lies nearer the height
+/// of a lying one's (a pen: rolled a quarter turn) than an upright one's and whose chosen
+/// normal is within 45 degrees of the horizontal; std::nullopt otherwise (upright, unsure, or a
+/// sphere, which has no other side to lie on).
 std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const perception::TagPose& pose,
                                       const vpHomogeneousMatrix& w_M_c);
 

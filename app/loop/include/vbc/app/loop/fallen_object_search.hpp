@@ -1,0 +1,84 @@
+#pragma once
+/// @file
+/// A look for an object that fell from the gripper (`--faults slip`) where the scene camera
+/// cannot find it: a box or a can that tipped over shows its tag on a side, and a side that
+/// faces the arm faces away from the scene camera opposite it. The wrist camera tours a few
+/// viewpoints around the point the object fell from, each looking down at it obliquely, first
+/// from the arm's side, then from either flank; the policy watches the wrist detections for
+/// the object's tag meanwhile and ends the tour when it finds it.
+///
+/// The moves are straight moves of the wrist camera (control/straight_move.hpp), within every
+/// command limit. Frames as DESIGN.md: b arm base (z up), e flange, c wrist camera.
+
+#include <cstddef>
+#include <vector>
+
+#include <visp3/core/vpColVector.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include "vbc/control/skill_config.hpp"
+#include "vbc/sim/arm_interface.hpp"
+
+namespace vbc::app {
+
+/// The tour's geometry and pace.
+struct FallenSearchConfig {
+  double view_distance = 0.28;  ///< wrist camera to the point looked at [m]
+  double elevation = 0.785;     ///< of the line of sight above the table [rad] (45 degrees)
+  /// Directions of the viewpoints around the point, from the direction toward the arm base
+  /// (0: between the base and the point, where the arm cannot take the camera), in the order
+  /// visited or its reverse, whichever starts nearer the camera [rad]: a sweep from one
+  /// flank past the scene camera's side to the other.
+  std::vector<double> azimuths = {0.8, 1.6, 2.4, -2.4, -1.6, -0.8};
+  double arrived_m = 0.01;      ///< a viewpoint is reached this close [m] ...
+  double arrived_rad = 0.05;    ///< ... and turned this close [rad]
+  double dwell_s = 0.3;         ///< held at each viewpoint, for a full tag search [s]
+  double viewpoint_timeout_s = 2.5;  ///< an unreachable viewpoint is left after this [s]
+  /// @throws std::invalid_argument "FallenSearchConfig::<field> = <v>. Violated constraint: ..."
+  void validate() const;
+};
+
+/// The wrist camera's goals b_M_c, in config.azimuths' order: each at view_distance from
+/// `b_point` (on the table, in the base frame), looking at it from elevation above the table,
+/// turned about its line of sight as little as possible from `b_M_c_from` (and each from the
+/// one before), so the tour does not wind the wrist up.
+std::vector<vpHomogeneousMatrix> fallen_search_viewpoints(const vpTranslationVector& b_point,
+                                                          const vpHomogeneousMatrix& b_M_c_from,
+                                                          const FallenSearchConfig& config);
+
+/// The tour, one tick at a time.
+class FallenObjectSearch {
+ public:
+  /// @param skill  the limits and straight-move pace (SkillConfig::servo, move_speed, move_gain)
+  /// @param e_M_c  the wrist camera on the flange
+  /// @throws std::invalid_argument for an invalid config
+  FallenObjectSearch(control::SkillConfig skill, const vpHomogeneousMatrix& e_M_c,
+                     FallenSearchConfig config = {});
+
+  /// A tour around `b_point` (on the table, in the base frame), starting from the command in
+  /// force `qdot`: config.azimuths in order or reversed, whichever starts nearer the camera.
+  void start(const vpTranslationVector& b_point, const sim::ArmInterface& arm, const vpColVector& qdot);
+  /// Whether a tour is under way (viewpoints left).
+  bool active() const { return next_ < goals_.size(); }
+  /// The wrist camera's goals b_M_c of the tour, in the order visited.
+  const std::vector<vpHomogeneousMatrix>& tour() const { return goals_; }
+  /// The viewpoint pursued (its place in the tour); == azimuths' size once over.
+  std::size_t viewpoint() const { return next_; }
+  /// One tick of `period` [s]: the joint speeds toward the viewpoint, held there dwell_s, then
+  /// the next one; once over (or for a degenerate input), a stop within the acceleration limit.
+  vpColVector tick(const sim::ArmInterface& arm, double period);
+  /// Ends the tour (the object was found).
+  void stop() { next_ = goals_.size(); }
+
+ private:
+  control::SkillConfig skill_;
+  vpHomogeneousMatrix e_M_c_;
+  FallenSearchConfig config_;
+  std::vector<vpHomogeneousMatrix> goals_;
+  std::size_t next_ = 0;
+  double in_viewpoint_s_ = 0;  // time spent pursuing the current viewpoint
+  double held_s_ = 0;          // time held at it once reached
+  vpColVector sent_;           // the command in force
+};
+
+}  // namespace vbc::app
