@@ -112,19 +112,25 @@ TEST_F(SimFaultsCli, TheWristCameraFindsAFallenObjectTheSceneCameraCannotSee) {
   for (const json& p : report["episodes_detail"][0]["placed"]) EXPECT_TRUE(p["correct"].get<bool>()) << p.dump();
 }
 
-// The learned policy under slip, seed 7512: its pen falls in transport and the scene camera
+// The learned policy under slip. Seed 7512: its pen falls in transport and the scene camera
 // does not find its tag again; the wrist camera's tour finds it, and the skill takes it again
-// after a homing move. The first version of this recovery commanded zero speed on the tick it
-// ended, a jump from the tour's speeds at 30 rad/s^2.
+// after a homing move. Seed 7562: the tour finds the pen fallen into its bin, the last object,
+// and the episode ends. The first versions of this recovery commanded zero speed on the tick
+// the tour ended, and on the tick the episode did, jumps from the tour's speeds at 30 and
+// 26 rad/s^2.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
-  const fs::path out = dir_ / "learned_slip.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " + std::string(VBC_ASSETS_DIR) +
-                             "/models/default --seed 7512 --episodes 1 --faults slip=0.05 --json " + out.string());
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 3"));
-  const json report = json::parse(std::ifstream(out));
-  EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
-  EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
+  for (const auto& [seed, says] : {std::pair<int, const char*>{7512, "the wrist camera found tag 3"},
+                                   std::pair<int, const char*>{7562, "tag 3 fell into its bin"}}) {
+    const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
+    const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
+                               std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
+                               " --episodes 1 --faults slip=0.05 --json " + out.string());
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(says)) << "seed " << seed;
+    const json report = json::parse(std::ifstream(out));
+    EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9) << "seed " << seed;
+    EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0) << "seed " << seed;
+  }
 }
 
 TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {

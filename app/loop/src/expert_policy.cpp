@@ -282,9 +282,12 @@ Action ExpertPolicy::decide(const Observation& obs) {
     auto placed = [&](std::size_t i) {
       const sim::BinConfig& bin = truth.bins.at(static_cast<std::size_t>(ep.bin_of[i])).config;
       const vpHomogeneousMatrix k_M_o = bin.w_M_k.inverse() * truth.objects[i].w_M_o;
+      // As the episode's success counts it: inside the walls, and down on the floor (an object
+      // that fell onto a wall's rim is not placed). One still falling into it is not yet.
       return std::fabs(k_M_o[0][3]) < 0.5 * bin.inner_size[0] &&
              std::fabs(k_M_o[1][3]) < 0.5 * bin.inner_size[1] &&
-             k_M_o[2][3] < bin.wall_height + 0.1 && truth.grasped != static_cast<int>(i);
+             truth.objects[i].w_M_o[2][3] < sim::half_height(truth.objects[i].config) + 0.01 &&
+             truth.grasped != static_cast<int>(i);
     };
     const double period = 1.0 / ep.scenario->control_rate;
     const vpHomogeneousMatrix e_M_c = arm->e_M_c();
@@ -436,23 +439,19 @@ Action ExpertPolicy::decide(const Observation& obs) {
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
       }
     }
-    // The wrist camera's tags this tick (a lost frame: the last ones, for a few ticks).
     auto wrist_tags = [&](std::vector<perception::TagDetection>* tags) {
-      bool seen = static_cast<std::size_t>(ep.wrist) < obs.images.size() && !obs.images[ep.wrist].empty();
-      if (seen) {
-        need_search_windows(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector);
-        ScopedStage stage(obs.profile, "policy/tag detection wrist");
-        *tags = ep.wrist_detector->detect(to_grey(obs.images[ep.wrist]));
-      }
-      return ep.wrist_hold.update(seen, *tags);
+      return detect_tags(obs, static_cast<std::size_t>(ep.wrist), *ep.wrist_detector, ep.wrist_hold, "policy/tag detection wrist", tags);
     };
     if (ep.waiting) {
       // A fallen object the scene camera has not found where it fell: once the scene camera
       // has had its looks from a clear view, the wrist camera tours the place it fell from.
-      if (!ep.homing->active() && !ep.still_since) ep.still_since = obs.t;
+      if (!ep.homing->active() && !ep.still_since) {
+        ep.still_since = obs.t;
+        ep.scene_detector->reset();  // the next look searches the whole frame, from a clear view
+      }
       if (!ep.search->active() && ep.still_since && obs.t - *ep.still_since >= config_.search_after_s) {
         for (std::size_t i = 0; i < n && !ep.search->active(); ++i) {
-          if (!ep.fell_at[i] || ep.handled[i] || known(i)) continue;
+          if (!ep.fell_at[i] || ep.handled[i] || placed(i) || known(i)) continue;
           spdlog::debug("expert: t {:.2f} s, looking for {} with the wrist camera", obs.t, truth.objects[i].name);
           ep.search->start(*ep.fell_at[i], *arm, command_in_force(ep.sent, arm->qdot()));
           ep.fell_at[i].reset();  // one tour per fall
@@ -463,6 +462,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
         const auto i = static_cast<std::size_t>(ep.searched);
         const sim::ObjectConfig& o = truth.objects[i].config;
         std::vector<perception::TagDetection> tags;
+        ep.wrist_detector->reset();  // the whole image every tick of the tour: nothing to track yet
         if (wrist_tags(&tags)) {
           for (const perception::TagDetection& d : tags) {
             if (!same_tag(d, o.tag)) continue;
@@ -496,8 +496,9 @@ Action ExpertPolicy::decide(const Observation& obs) {
       action.phase = std::string(control::phase_name(Phase::kRetreat));
       return action;
     }
-    if (ep.finished) {
-      action.done = true;
+    if (ep.finished) {  // at rest first, within the acceleration limit
+      action.qdot = braking_stop(ep.sent, arm->dof(), config_.skill.servo.max_joint_acceleration, period);
+      action.done = action.qdot.frobeniusNorm() == 0;
       action.phase = std::string(control::phase_name(Phase::kRetreat));
       action.gripper = config_.skill.gripper_open;
       flush_plot();

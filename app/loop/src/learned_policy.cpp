@@ -471,13 +471,8 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   if (!found && ep.search && ep.search->active()) {
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
-    bool seen = wrist < obs.images.size() && !obs.images[wrist].empty();
-    if (seen) {
-      need_search_windows(obs, wrist, *ep.wrist_detector);
-      ScopedStage stage(obs.profile, "policy/tag detection wrist");
-      tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
-    }
-    if (ep.wrist_hold.update(seen, tags)) {
+    ep.wrist_detector->reset();  // the whole image every tick of the tour: nothing to track yet
+    if (detect_tags(obs, wrist, *ep.wrist_detector, ep.wrist_hold, "policy/tag detection wrist", &tags)) {
       for (const perception::TagDetection& d : tags) {
         if (!same_tag(d, t.tag)) continue;
         try {
@@ -500,8 +495,9 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   const auto c = static_cast<std::size_t>(t.cls());
   const auto b = static_cast<std::size_t>(ep.classes.bin[c]);
   const sim::BinConfig& bin = ep.scenario->sim.bins[b];
-  if (found && inside_bin(bin, bin_pose(b), object_from_tag(ep.classes.geometry[c], t.w_M_t))) {
-    // It fell into its bin (in transport, above it): placed.
+  const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[c], t.w_M_t);
+  if (found && inside_bin(bin, bin_pose(b), w_M_o) && w_M_o[2][3] < sim::half_height(ep.classes.geometry[c]) + 0.02) {
+    // It fell into its bin (in transport, above it), down to its floor, not onto a rim: placed.
     spdlog::debug("learned: t {:.2f} s, tag {} fell into its bin", obs.t, t.tag.id);
     t.handled = true;
     ep.target = -1;
@@ -612,12 +608,20 @@ Action LearnedPolicy::decide(const Observation& obs) {
         ep.finished = true;
       }
     }
+    const double period = 1.0 / ep.scenario->control_rate;
+    // No object to handle (yet, or any more): come to rest within the acceleration limit,
+    // then, if every object is done, say so.
+    const vpColVector rest = braking_stop(ep.sent, arm->dof(), config_.skill.servo.max_joint_acceleration, period);
     if (ep.finished) {
-      action.done = true;
+      action.qdot = rest;
+      action.done = rest.frobeniusNorm() == 0;
       action.phase = std::string(control::phase_name(Phase::kRetreat));
       return action;
     }
-    if (ep.target < 0) return action;  // still classifying what the scene camera shows
+    if (ep.target < 0) {  // still classifying what the scene camera shows
+      action.qdot = rest;
+      return action;
+    }
     if (ep.fall && !recover_fallen(obs, &action)) return action;
     if (ep.homing->active()) {
       if (const auto qdot = ep.homing->tick(arm->q(), 1.0 / ep.scenario->control_rate)) {
@@ -638,13 +642,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
 
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
-    bool wrist_seen = wrist < obs.images.size() && !obs.images[wrist].empty();
-    if (wrist_seen) {
-      need_search_windows(obs, wrist, *ep.wrist_detector);
-      ScopedStage stage(obs.profile, "policy/tag detection wrist");
-      tags = ep.wrist_detector->detect(to_grey(obs.images[wrist]));
-    }
-    wrist_seen = ep.wrist_hold.update(wrist_seen, tags);
+    const bool wrist_seen = detect_tags(obs, wrist, *ep.wrist_detector, ep.wrist_hold, "policy/tag detection wrist", &tags);
     ScopedStage servo_stage(obs.profile, "policy/servo");
     if (ep.sent.size() == arm->dof()) ep.driver->continue_from(ep.sent);  // after homing: from its command
     const control::SkillCommand cmd =

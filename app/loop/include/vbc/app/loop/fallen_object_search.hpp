@@ -30,9 +30,11 @@ struct FallenSearchConfig {
   /// visited or its reverse, whichever starts nearer the camera [rad]: a sweep from one
   /// flank past the scene camera's side to the other.
   std::vector<double> azimuths = {0.8, 1.6, 2.4, -2.4, -1.6, -0.8};
-  double arrived_m = 0.01;      ///< a viewpoint is reached this close [m] ...
-  double arrived_rad = 0.05;    ///< ... and turned this close [rad]
-  double dwell_s = 0.3;         ///< held at each viewpoint, for a full tag search [s]
+  double arrived_m = 0.03;      ///< a viewpoint is reached this close [m] ...
+  double arrived_rad = 0.15;    ///< ... and turned this close [rad]
+  /// Held at each viewpoint once reached [s]. The policies search the whole wrist image every
+  /// tick of a tour, so a tag in view is found as the camera passes.
+  double dwell_s = 0.0;
   double viewpoint_timeout_s = 2.5;  ///< an unreachable viewpoint is left after this [s]
   /// @throws std::invalid_argument "FallenSearchConfig::<field> = <v>. Violated constraint: ..."
   void validate() const;
