@@ -32,7 +32,7 @@ TEST(FallenSearchViewpoints, EachLooksAtThePointFromItsDistanceElevationAndAzimu
   const app::FallenSearchConfig config;
   const vpTranslationVector p(0.40, 0.10, 0.0);
   const auto goals = app::fallen_search_viewpoints(p, looking_down({0.4, 0.1, 0.3}), config);
-  ASSERT_EQ(goals.size(), config.azimuths.size());
+  ASSERT_EQ(goals.size(), config.viewpoints.size());
   const double toward_base = std::atan2(-p[1], -p[0]);
   for (std::size_t k = 0; k < goals.size(); ++k) {
     const vpTranslationVector eye = goals[k].getTranslationVector();
@@ -40,9 +40,9 @@ TEST(FallenSearchViewpoints, EachLooksAtThePointFromItsDistanceElevationAndAzimu
     EXPECT_NEAR(d.frobeniusNorm(), config.view_distance, 1e-9) << k;
     const vpColVector z = column(goals[k], 2);
     EXPECT_NEAR((z[0] * d[0] + z[1] * d[1] + z[2] * d[2]) / config.view_distance, 1.0, 1e-9) << k;
-    EXPECT_NEAR(std::asin((eye[2] - p[2]) / config.view_distance), config.elevation, 1e-9) << k;
+    EXPECT_NEAR(std::asin((eye[2] - p[2]) / config.view_distance), config.viewpoints[k].elevation, 1e-9) << k;
     const double azimuth = std::atan2(eye[1] - p[1], eye[0] - p[0]) - toward_base;
-    EXPECT_NEAR(std::remainder(azimuth - config.azimuths[k], 2 * M_PI), 0.0, 1e-9) << k;
+    EXPECT_NEAR(std::remainder(azimuth - config.viewpoints[k].azimuth, 2 * M_PI), 0.0, 1e-9) << k;
   }
 }
 
@@ -60,12 +60,15 @@ TEST(FallenSearchViewpoints, EachTurnsOnlyAsMuchAsItsLineOfSightDoes) {
   }
 }
 
-TEST(FallenSearchConfig, RejectsAnEmptyTourAndANegativeDistance) {
+TEST(FallenSearchConfig, RejectsAnEmptyTourANegativeDistanceAndAViewStraightDown) {
   app::FallenSearchConfig c;
-  c.azimuths.clear();
+  c.viewpoints.clear();
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c = {};
   c.view_distance = -0.1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = {};
+  c.viewpoints.push_back({0.0, M_PI / 2});
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
@@ -85,7 +88,7 @@ TEST(FallenObjectSearch, TheArmReachesEveryViewpointAroundAPointInFrontWithinThe
   const vpTranslationVector point(0.40, 0.05, 0.0);  // sort3's objects' area, base = world
   search.start(point, arm, vpColVector(6, 0.0));
   const std::vector<vpHomogeneousMatrix> goals = search.tour();
-  ASSERT_EQ(goals.size(), config.azimuths.size());
+  ASSERT_EQ(goals.size(), config.viewpoints.size());
   ASSERT_TRUE(search.active());
 
   const double period = 1.0 / 30;

@@ -43,9 +43,12 @@ vpRotationMatrix rotation_onto(const vpColVector& a, const vpColVector& b) {
 
 void FallenSearchConfig::validate() const {
   require(view_distance > 0 && std::isfinite(view_distance), "view_distance", view_distance, "view_distance > 0");
-  require(elevation > 0 && elevation <= M_PI / 2, "elevation", elevation, "0 < elevation <= pi/2");
-  require(!azimuths.empty(), "azimuths.size()", 0, "at least one viewpoint");
-  for (double a : azimuths) require(std::isfinite(a), "azimuths[]", a, "finite");
+  require(!viewpoints.empty(), "viewpoints.size()", 0, "at least one viewpoint");
+  for (const Viewpoint& v : viewpoints) {
+    require(std::isfinite(v.azimuth), "viewpoints[].azimuth", v.azimuth, "finite");
+    require(v.elevation > 0 && v.elevation < M_PI / 2, "viewpoints[].elevation", v.elevation,
+            "0 < elevation < pi/2 (straight down, the azimuth would not say how to turn)");
+  }
   require(arrived_m > 0, "arrived_m", arrived_m, "arrived_m > 0");
   require(arrived_rad > 0, "arrived_rad", arrived_rad, "arrived_rad > 0");
   require(dwell_s >= 0 && std::isfinite(dwell_s), "dwell_s", dwell_s, "dwell_s >= 0");
@@ -60,11 +63,11 @@ std::vector<vpHomogeneousMatrix> fallen_search_viewpoints(const vpTranslationVec
   const double toward = std::hypot(b_point[0], b_point[1]) > 1e-9 ? std::atan2(-b_point[1], -b_point[0]) : M_PI;
   std::vector<vpHomogeneousMatrix> goals;
   vpRotationMatrix R = b_M_c_from.getRotationMatrix();
-  for (double azimuth : config.azimuths) {
-    const double a = toward + azimuth;
-    const double h = config.view_distance * std::cos(config.elevation);
+  for (const FallenSearchConfig::Viewpoint& v : config.viewpoints) {
+    const double a = toward + v.azimuth;
+    const double h = config.view_distance * std::cos(v.elevation);
     const vpTranslationVector eye(b_point[0] + h * std::cos(a), b_point[1] + h * std::sin(a),
-                                  b_point[2] + config.view_distance * std::sin(config.elevation));
+                                  b_point[2] + config.view_distance * std::sin(v.elevation));
     vpColVector sight(3);
     for (unsigned int i = 0; i < 3; ++i) sight[i] = (b_point[i] - eye[i]) / config.view_distance;
     vpColVector z(3);
@@ -87,7 +90,7 @@ void FallenObjectSearch::start(const vpTranslationVector& b_point, const sim::Ar
   const vpHomogeneousMatrix b_M_c = arm.b_M_e() * e_M_c_;
   goals_ = fallen_search_viewpoints(b_point, b_M_c, config_);
   FallenSearchConfig reversed = config_;
-  std::reverse(reversed.azimuths.begin(), reversed.azimuths.end());
+  std::reverse(reversed.viewpoints.begin(), reversed.viewpoints.end());
   std::vector<vpHomogeneousMatrix> other = fallen_search_viewpoints(b_point, b_M_c, reversed);
   auto away = [&](const vpHomogeneousMatrix& goal) {
     return (goal.getTranslationVector() - b_M_c.getTranslationVector()).frobeniusNorm();

@@ -24,12 +24,18 @@ namespace vbc::app {
 /// The tour's geometry and pace.
 struct FallenSearchConfig {
   double view_distance = 0.28;  ///< wrist camera to the point looked at [m]
-  double elevation = 0.785;     ///< of the line of sight above the table [rad] (45 degrees)
-  /// Directions of the viewpoints around the point, from the direction toward the arm base
-  /// (0: between the base and the point, where the arm cannot take the camera), in the order
-  /// visited or its reverse, whichever starts nearer the camera [rad]: a sweep from one
-  /// flank past the scene camera's side to the other.
-  std::vector<double> azimuths = {0.8, 1.6, 2.4, -2.4, -1.6, -0.8};
+  /// Where a viewpoint looks from: its direction around the point, from the direction toward
+  /// the arm base (0: between the base and the point), and the line of sight's elevation above
+  /// the table [rad].
+  struct Viewpoint {
+    double azimuth = 0;
+    double elevation = 0;
+  };
+  /// In the order visited, or its reverse, whichever starts nearer the camera: a sweep at 45
+  /// degrees from one flank past the scene camera's side to the other (between the base and
+  /// the point, at 45 degrees, the arm cannot take the camera).
+  std::vector<Viewpoint> viewpoints = {{0.8, 0.785}, {1.6, 0.785}, {2.4, 0.785},
+                                       {-2.4, 0.785}, {-1.6, 0.785}, {-0.8, 0.785}};
   double arrived_m = 0.03;      ///< a viewpoint is reached this close [m] ...
   double arrived_rad = 0.15;    ///< ... and turned this close [rad]
   /// Held at each viewpoint once reached [s]. The policies search the whole wrist image every
@@ -40,8 +46,8 @@ struct FallenSearchConfig {
   void validate() const;
 };
 
-/// The wrist camera's goals b_M_c, in config.azimuths' order: each at view_distance from
-/// `b_point` (on the table, in the base frame), looking at it from elevation above the table,
+/// The wrist camera's goals b_M_c, in config.viewpoints' order: each at view_distance from
+/// `b_point` (on the table, in the base frame), looking at it from its viewpoint,
 /// turned about its line of sight as little as possible from `b_M_c_from` (and each from the
 /// one before), so the tour does not wind the wrist up.
 std::vector<vpHomogeneousMatrix> fallen_search_viewpoints(const vpTranslationVector& b_point,
@@ -58,13 +64,13 @@ class FallenObjectSearch {
                      FallenSearchConfig config = {});
 
   /// A tour around `b_point` (on the table, in the base frame), starting from the command in
-  /// force `qdot`: config.azimuths in order or reversed, whichever starts nearer the camera.
+  /// force `qdot`: config.viewpoints in order or reversed, whichever starts nearer the camera.
   void start(const vpTranslationVector& b_point, const sim::ArmInterface& arm, const vpColVector& qdot);
   /// Whether a tour is under way (viewpoints left).
   bool active() const { return next_ < goals_.size(); }
   /// The wrist camera's goals b_M_c of the tour, in the order visited.
   const std::vector<vpHomogeneousMatrix>& tour() const { return goals_; }
-  /// The viewpoint pursued (its place in the tour); == azimuths' size once over.
+  /// The viewpoint pursued (its place in the tour); == viewpoints' size once over.
   std::size_t viewpoint() const { return next_; }
   /// One tick of `period` [s]: the joint speeds toward the viewpoint, held there dwell_s, then
   /// the next one; once over (or for a degenerate input), a stop within the acceleration limit.
