@@ -9,7 +9,6 @@
 #include <visp3/core/vpPoint.h>
 
 #include "vbc/control/command_limits.hpp"
-#include "vbc/control/damped_inverse.hpp"
 #include "vbc/control/desired_pose.hpp"
 #include "vbc/control/straight_move.hpp"
 

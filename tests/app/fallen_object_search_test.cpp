@@ -9,6 +9,8 @@
 
 #include <visp3/core/vpThetaUVector.h>
 
+#include <visp3/core/vpMeterPixelConversion.h>
+
 #include "vbc/app/loop/fallen_object_search.hpp"
 #include "vbc/control/desired_pose.hpp"
 #include "vbc/sim/world.hpp"
@@ -70,6 +72,61 @@ TEST(FallenSearchConfig, RejectsAnEmptyTourANegativeDistanceAndAViewStraightDown
   c = {};
   c.viewpoints.push_back({0.0, M_PI / 2});
   EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+TEST(TablePointBelow, IsTheWorldPointStraightBelowTheTcpOnTheTable) {
+  // A tilted, shifted base: the point below is found in the world, then expressed in the base.
+  const vpHomogeneousMatrix w_M_b(0.1, -0.2, 0.05, 0.1, -0.05, 0.7);
+  const vpHomogeneousMatrix b_M_tcp(0.35, 0.1, 0.25, M_PI, 0, 0.3);
+  const vpTranslationVector b_p = app::table_point_below(w_M_b, b_M_tcp);
+  const vpHomogeneousMatrix w_M_tcp = w_M_b * b_M_tcp;
+  const vpColVector w_p = w_M_b * vpColVector({b_p[0], b_p[1], b_p[2], 1.0});
+  EXPECT_NEAR(w_p[0], w_M_tcp[0][3], 1e-12);
+  EXPECT_NEAR(w_p[1], w_M_tcp[1][3], 1e-12);
+  EXPECT_NEAR(w_p[2], 0.0, 1e-12);
+}
+
+TEST(SightFallenObject, ACanLyingOnItsSideSeenByTheWristCameraIsGraspedAtItsCentre) {
+  // The tag on the side of a can lying at `centre`, its normal level at `heading`; its corners
+  // projected into a wrist camera 0.28 m away at 45 degrees, as a detector would give them.
+  sim::ObjectConfig can;
+  can.shape = sim::ObjectShape::kCylinder;
+  can.size = {0.05, 0.0, 0.07};
+  sim::TagConfig tag;
+  tag.family = "tag36h11";
+  tag.id = 2;
+  tag.size = 0.03;
+  const double heading = 0.5;
+  const vpTranslationVector centre(0.40, 0.05, 0.025);
+  const vpTranslationVector at = centre + vpTranslationVector(0.035 * std::cos(heading), 0.035 * std::sin(heading), 0);
+  vpHomogeneousMatrix w_M_t = vpHomogeneousMatrix(0, 0, 0, 0, 0, heading) * vpHomogeneousMatrix(0, 0, 0, 0, M_PI / 2, 0);
+  for (unsigned i = 0; i < 3; ++i) w_M_t[i][3] = at[i];
+  app::FallenSearchConfig config;
+  const double toward_base = std::atan2(-at[1], -at[0]);
+  config.viewpoints = {{heading - toward_base, 0.785}};  // on the side the tag faces
+  const vpHomogeneousMatrix w_M_c = app::fallen_search_viewpoints(at, looking_down({0.4, 0.05, 0.3}), config)[0];
+  const vpCameraParameters cam(280, 280, 160, 120);
+  perception::TagDetection d;
+  d.id = 2;
+  const std::array<vpPoint, 4> corners = control::tag_corners(tag.size);
+  for (std::size_t k = 0; k < 4; ++k) {
+    vpPoint p = corners[k];
+    p.changeFrame(w_M_c.inverse() * w_M_t);
+    p.projection();
+    vpMeterPixelConversion::convertPoint(cam, p.get_x(), p.get_y(), d.corners[k]);
+  }
+  perception::TagDetection other = d;
+  other.id = 3;
+  EXPECT_FALSE(app::sight_fallen_object({other}, tag, can, cam, w_M_c).has_value()) << "another tag";
+  const auto seen = app::sight_fallen_object({other, d}, tag, can, cam, w_M_c);
+  ASSERT_TRUE(seen.has_value());
+  EXPECT_EQ(seen->detection.id, 2);
+  EXPECT_NEAR(seen->w_M_t[0][3], at[0], 1e-3);
+  EXPECT_NEAR(seen->w_M_t[1][3], at[1], 1e-3);
+  EXPECT_NEAR(seen->w_M_t[2][2], 1.0, 1e-9);  // levelled: z up
+  ASSERT_TRUE(seen->lying.has_value());
+  EXPECT_NEAR(seen->lying->w_M_top[0][3], centre[0], 2e-3);
+  EXPECT_NEAR(seen->lying->w_M_top[1][3], centre[1], 2e-3);
 }
 
 TEST(FallenObjectSearch, TheArmReachesEveryViewpointAroundAPointInFrontWithinTheLimits) {

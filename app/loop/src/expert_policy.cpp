@@ -375,9 +375,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
                         truth.objects[static_cast<std::size_t>(ep.target)].name, control::phase_name(ep.phase));
           ep.dropped = true;
           ep.fell[static_cast<std::size_t>(ep.target)] = true;
-          vpHomogeneousMatrix w_M_tcp = truth.w_M_b * arm->b_M_e() * truth.e_M_tcp;
-          w_M_tcp[2][3] = 0;  // on the table below
-          ep.fell_at[static_cast<std::size_t>(ep.target)] = (truth.w_M_b.inverse() * w_M_tcp).getTranslationVector();
+          ep.fell_at[static_cast<std::size_t>(ep.target)] = table_point_below(truth.w_M_b, arm->b_M_e() * truth.e_M_tcp);
           ep.lying[static_cast<std::size_t>(ep.target)].reset();
           ep.object_over = true;
         }
@@ -463,22 +461,16 @@ Action ExpertPolicy::decide(const Observation& obs) {
         const sim::ObjectConfig& o = truth.objects[i].config;
         std::vector<perception::TagDetection> tags;
         ep.wrist_detector->reset();  // the whole image every tick of the tour: nothing to track yet
-        if (wrist_tags(&tags)) {
-          for (const perception::TagDetection& d : tags) {
-            if (!same_tag(d, o.tag)) continue;
-            try {
-              const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.wrist)];
-              const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, o.tag.size);
-              const vpHomogeneousMatrix w_M_c = truth.w_M_b * arm->b_M_e() * e_M_c;
-              ep.lying[i] = lying_grasp(o, pose, w_M_c);
-              ep.scene_tags.emplace_back(d, truth.w_M_b.inverse() * level_tag_pose(pose, w_M_c));
-              spdlog::debug("expert: t {:.2f} s, the wrist camera found {} at viewpoint {}{}", obs.t,
-                            truth.objects[i].name, ep.search->viewpoint(), ep.lying[i] ? ", lying on its side" : "");
-              ep.search->stop();
-            } catch (const std::exception&) {
-            }
-            break;
-          }
+        const std::optional<FallenSighting> found =
+            wrist_tags(&tags) ? sight_fallen_object(tags, o.tag, o, (*obs.cameras)[static_cast<std::size_t>(ep.wrist)].view.cam,
+                                                    truth.w_M_b * arm->b_M_e() * e_M_c)
+                              : std::nullopt;
+        if (found) {
+          ep.lying[i] = found->lying;
+          ep.scene_tags.emplace_back(found->detection, truth.w_M_b.inverse() * found->w_M_t);
+          spdlog::debug("expert: t {:.2f} s, the wrist camera found {} at viewpoint {}{}", obs.t,
+                        truth.objects[i].name, ep.search->viewpoint(), ep.lying[i] ? ", lying on its side" : "");
+          ep.search->stop();
         }
         if (ep.search->active()) {
           action.qdot = ep.search->tick(*arm, period);

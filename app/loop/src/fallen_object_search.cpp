@@ -9,8 +9,11 @@
 #include <visp3/core/vpRotationMatrix.h>
 #include <visp3/core/vpThetaUVector.h>
 
+#include "vbc/app/loop/flat_tag.hpp"
+#include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/control/command_limits.hpp"
 #include "vbc/control/straight_move.hpp"
+#include "vbc/perception/tag_pose.hpp"
 
 namespace vbc::app {
 namespace {
@@ -76,6 +79,27 @@ std::vector<vpHomogeneousMatrix> fallen_search_viewpoints(const vpTranslationVec
     goals.emplace_back(eye, R);
   }
   return goals;
+}
+
+vpTranslationVector table_point_below(const vpHomogeneousMatrix& w_M_b, const vpHomogeneousMatrix& b_M_tcp) {
+  vpHomogeneousMatrix w_M_below = w_M_b * b_M_tcp;
+  w_M_below[2][3] = 0;
+  return (w_M_b.inverse() * w_M_below).getTranslationVector();
+}
+
+std::optional<FallenSighting> sight_fallen_object(const std::vector<perception::TagDetection>& detections,
+                                                  const sim::TagConfig& tag, const sim::ObjectConfig& shape,
+                                                  const vpCameraParameters& cam, const vpHomogeneousMatrix& w_M_c) {
+  for (const perception::TagDetection& d : detections) {
+    if (!same_tag(d, tag)) continue;
+    try {
+      const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam, tag.size);
+      return FallenSighting{d, level_tag_pose(pose, w_M_c), lying_grasp(shape, pose, w_M_c)};
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
 }
 
 FallenObjectSearch::FallenObjectSearch(control::SkillConfig skill, const vpHomogeneousMatrix& e_M_c,

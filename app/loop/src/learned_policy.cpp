@@ -473,21 +473,16 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     std::vector<perception::TagDetection> tags;
     ep.wrist_detector->reset();  // the whole image every tick of the tour: nothing to track yet
     if (detect_tags(obs, wrist, *ep.wrist_detector, ep.wrist_hold, "policy/tag detection wrist", &tags)) {
-      for (const perception::TagDetection& d : tags) {
-        if (!same_tag(d, t.tag)) continue;
-        try {
-          const perception::TagPose pose =
-              perception::estimate_tag_pose(d.corners, (*obs.cameras)[wrist].view.cam, t.tag.size);
-          const vpHomogeneousMatrix w_M_c = ep.scenario->sim.arm.w_M_b * arm.b_M_e() * arm.e_M_c();
-          t.w_M_t = level_tag_pose(pose, w_M_c);
-          t.lying = lying_grasp(ep.classes.geometry[static_cast<std::size_t>(t.cls())], pose, w_M_c);
-          t.seen_tick = ep.ticks;
-          found = true;
-          spdlog::debug("learned: t {:.2f} s, the wrist camera found tag {}{}", obs.t, t.tag.id,
-                        t.lying ? ", lying on its side" : "");
-        } catch (const std::exception&) {
-        }
-        break;
+      const std::optional<FallenSighting> sighting =
+          sight_fallen_object(tags, t.tag, ep.classes.geometry[static_cast<std::size_t>(t.cls())],
+                              (*obs.cameras)[wrist].view.cam, ep.scenario->sim.arm.w_M_b * arm.b_M_e() * arm.e_M_c());
+      if (sighting) {
+        t.w_M_t = sighting->w_M_t;
+        t.lying = sighting->lying;
+        t.seen_tick = ep.ticks;
+        found = true;
+        spdlog::debug("learned: t {:.2f} s, the wrist camera found tag {}{}", obs.t, t.tag.id,
+                      t.lying ? ", lying on its side" : "");
       }
     }
   }
@@ -581,10 +576,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
       if (d.change == PhaseChange::kRetry && ep.was_holding && !arm->holding() && !d.object_failed) {
         // Dropped: where it lies now is for the cameras to find, not the last sighting's.
         Episode::Fall fall;
-        vpHomogeneousMatrix b_M_tcp = arm->b_M_e() * obs.e_M_tcp;
-        const vpHomogeneousMatrix w_M_below = ep.scenario->sim.arm.w_M_b * b_M_tcp;
-        b_M_tcp[2][3] -= w_M_below[2][3];  // the table top, world z = 0 (base z up)
-        fall.b_point = b_M_tcp.getTranslationVector();
+        fall.b_point = table_point_below(ep.scenario->sim.arm.w_M_b, arm->b_M_e() * obs.e_M_tcp);
         fall.t = obs.t;
         fall.settled_tick = ep.ticks + static_cast<long>(std::ceil(config_.fall_settle_s * ep.scenario->control_rate));
         ep.fall = fall;

@@ -11,13 +11,18 @@
 /// command limit. Frames as DESIGN.md: b arm base (z up), e flange, c wrist camera.
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
+#include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 
+#include "vbc/app/loop/lying_object.hpp"
 #include "vbc/control/skill_config.hpp"
+#include "vbc/perception/tag_detector.hpp"
 #include "vbc/sim/arm_interface.hpp"
+#include "vbc/sim/sim_config.hpp"
 
 namespace vbc::app {
 
@@ -53,6 +58,24 @@ struct FallenSearchConfig {
 std::vector<vpHomogeneousMatrix> fallen_search_viewpoints(const vpTranslationVector& b_point,
                                                           const vpHomogeneousMatrix& b_M_c_from,
                                                           const FallenSearchConfig& config);
+
+/// Where a tour looks: the point on the table (world z = 0) below the TCP `b_M_tcp`, in the
+/// base frame; `w_M_b` is the base in the world.
+vpTranslationVector table_point_below(const vpHomogeneousMatrix& w_M_b, const vpHomogeneousMatrix& b_M_tcp);
+
+/// A fallen object as the wrist camera sees it.
+struct FallenSighting {
+  perception::TagDetection detection;  ///< its tag in the image
+  vpHomogeneousMatrix w_M_t;           ///< its tag, levelled (level_tag_pose)
+  std::optional<LyingGrasp> lying;     ///< lying on its side: where to grasp it blind
+};
+
+/// The sighting of the object with `tag` (its `shape`: class data) among the wrist camera's
+/// `detections`, from intrinsics `cam` at `w_M_c`; std::nullopt when it is not among them or its
+/// pose cannot be estimated.
+std::optional<FallenSighting> sight_fallen_object(const std::vector<perception::TagDetection>& detections,
+                                                  const sim::TagConfig& tag, const sim::ObjectConfig& shape,
+                                                  const vpCameraParameters& cam, const vpHomogeneousMatrix& w_M_c);
 
 /// The tour, one tick at a time.
 class FallenObjectSearch {

@@ -1,9 +1,9 @@
 #pragma once
 /// @file
 /// An object that lies on its side, its tag on a vertical face: a box or a can that fell from
-/// the gripper (`--faults slip`) and tipped over, or a pen that rolled about its length. The skill grasps from above by the tag on an
-/// object's top, which such an object no longer shows; its top is a side, grasped blind from
-/// the scene camera's estimate (SkillTask::blind).
+/// the gripper (`--faults slip`) and tipped over, or a pen that rolled about its length. The
+/// skill grasps from above by the tag on an object's top, which such an object no longer shows;
+/// its top is a side, grasped blind from the scene camera's estimate (SkillTask::blind).
 ///
 /// The scene camera sees the tag's centre well and its normal poorly (flat_tag.hpp). The
 /// centre's height above the table tells lying from upright: an upright object's tag is at its
