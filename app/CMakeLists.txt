@@ -27,7 +27,8 @@ endfunction()
 vbc_add_app_layer(io
   PUBLIC_DEPS vbc::perception vbc::policy vbc::control vbc::sim vbc::common
               yaml-cpp nlohmann_json::nlohmann_json
-  PRIVATE_DEPS spdlog::spdlog HDF5::HDF5)
+  PRIVATE_DEPS spdlog::spdlog HDF5::HDF5
+               JPEG::JPEG PNG::PNG TIFF::TIFF PkgConfig::WEBP PkgConfig::STB)
 vbc_add_app_layer(loop
   PUBLIC_DEPS vbc::app_io
   PRIVATE_DEPS spdlog::spdlog nlohmann_json::nlohmann_json)

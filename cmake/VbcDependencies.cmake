@@ -18,6 +18,13 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(ZLIB REQUIRED)                          # gzip-compressed IDX files (MNIST format)
 find_package(HDF5 REQUIRED COMPONENTS C)             # robomimic HDF5 files (vbc dataset export/import)
+# Image headers read before decoding (app/io/image_header.hpp): the codecs' own libraries.
+find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(TIFF 4.5 REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 
 # The image data set with ground truth that perception and calibration tests use.
 set(VBC_VISP_IMAGES_DIR "/usr/share/visp-images-data/ViSP-images" CACHE PATH

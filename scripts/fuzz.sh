@@ -46,6 +46,9 @@ out="${VBC_FUZZ_OUT:-$root/build-fuzz/fuzz-runs/$(date -u +%Y%m%dT%H%M%SZ)}"
 mkdir -p "$out/logs" "$out/crashes" "$out/new"
 # The sanitizer options of the fuzz test preset: leaks count as findings.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}"
+# OpenCV's own bound on an image's pixels (read once, when OpenCV loads; 2^30 by default) set to
+# vbc's (kMaxImagePixels, app/io/image_header.hpp), for the formats whose header vbc does not read.
+export OPENCV_IO_MAX_IMAGE_PIXELS="${OPENCV_IO_MAX_IMAGE_PIXELS:-67108864}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0}"
 

@@ -9,6 +9,7 @@ PACKAGES=(
   libsimbody-dev liburdfdom-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libonnx-dev libprotobuf-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev
+  libjpeg-dev libpng-dev libtiff-dev libwebp-dev libstb-dev   # image headers read before decoding
   libgtest-dev libgmock-dev googletest libbenchmark-dev libmujoco-dev
   libopenmpi-dev openmpi-bin
   libgloo-dev libopenblas0-openmp

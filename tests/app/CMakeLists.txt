@@ -11,6 +11,11 @@ vbc_add_gtest(app servo_driver LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app expert_policy LIBS vbc::app_loop LABELS integration TIMEOUT 300)
 vbc_add_gtest(app servo_plot LIBS vbc::app_io LABELS unit)
 vbc_add_gtest(app frame_source LIBS vbc::app_io LABELS unit)
+# Writes its hostile TIFF with libtiff and its PNG's CRC with zlib; reads the fuzzer's JPEG from
+# its regression inputs.
+vbc_add_gtest(app image_header LIBS vbc::app_io TIFF::TIFF ZLIB::ZLIB LABELS unit)
+target_compile_definitions(test_app_image_header PRIVATE
+  VBC_FUZZ_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/regressions")
 vbc_add_gtest(app shard LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app train_ranks LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app evaluation_report LIBS vbc::app_loop LABELS unit)

@@ -8,8 +8,8 @@
 
 add_custom_target(vbc_fuzzers)
 
-# The fuzz build compiles, of each vbc library, only the sources the targets link (26 of their
-# 75: a fresh build took 800 s with all of them and 312 s with these, on the shared 2-core VM),
+# The fuzz build compiles, of each vbc library, only the sources the targets link (27 of their
+# 75: a fresh build took 800 s with all of them and 312 s with 26 of them, on the shared 2-core VM),
 # since the fuzz stage of scripts/test.sh has a time budget. The libraries keep their flags,
 # include folders and links. A target that comes to need another source fails to link, naming
 # the missing symbol: add its file here. The executables link with lld (preset), 6x faster than
@@ -29,7 +29,8 @@ vbc_fuzz_keep_sources(vbc_control src/phase.cpp)
 vbc_fuzz_keep_sources(vbc_sim src/frame_on_demand.cpp src/pixel_noise.cpp src/renderer.cpp
   src/sim_config.cpp src/tag_texture.cpp src/urdf_loader.cpp)
 vbc_fuzz_keep_sources(vbc_app_io io/src/board_file.cpp io/src/camera_file.cpp
-  io/src/frame_source.cpp io/src/pose_yaml.cpp io/src/registry_file.cpp io/src/scenario_file.cpp)
+  io/src/frame_source.cpp io/src/image_header.cpp io/src/pose_yaml.cpp io/src/registry_file.cpp
+  io/src/scenario_file.cpp)
 
 # Shared by all targets: scratch files in /dev/shm, quiet OpenCV and spdlog.
 add_library(vbc_fuzz_support STATIC fuzz_support.cpp)
@@ -57,7 +58,9 @@ function(vbc_add_fuzzer name)
   endif()
   # -runs=0: execute every file once and stop; a crash exits 77 (or aborts), a clean pass 0.
   add_test(NAME fuzz.${name}.replay COMMAND ${target} -runs=0 ${dirs})
-  set_tests_properties(fuzz.${name}.replay PROPERTIES LABELS "fuzz" TIMEOUT 300)
+  # OpenCV's bound on an image's pixels set to vbc's, as scripts/fuzz.sh does.
+  set_tests_properties(fuzz.${name}.replay PROPERTIES LABELS "fuzz" TIMEOUT 300
+    ENVIRONMENT "OPENCV_IO_MAX_IMAGE_PIXELS=67108864")
 endfunction()
 
 vbc_add_fuzzer(scenario LIBS vbc::app_io SIMBODY)

@@ -9,6 +9,7 @@
 #include <visp3/core/vpPoseVector.h>
 #include <visp3/io/vpImageIo.h>
 
+#include "vbc/app/io/image_header.hpp"
 #include "vbc/common/atomic_file.hpp"
 
 namespace vbc::app {
@@ -41,6 +42,7 @@ std::vector<fs::path> expand_image_inputs(const std::vector<std::string>& inputs
 
 vpImage<unsigned char> read_grey_image(const fs::path& path) {
   vpImage<unsigned char> image;
+  check_declared_image_size(path);  // before the decoder allocates what the header asks for
   try {
     vpImageIo::read(image, path.string());
   } catch (const vpException& e) {

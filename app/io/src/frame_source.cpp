@@ -1,5 +1,7 @@
 #include "vbc/app/io/frame_source.hpp"
 
+#include "vbc/app/io/image_header.hpp"
+
 #include <stdlib.h>
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -114,7 +117,12 @@ bool FrameSource::next(cv::Mat* bgr, std::string* source) {
     if (fs::file_size(file, ec) == 0 || ec) {
       throw std::invalid_argument("cannot read image '" + file.string() + "': empty file");
     }
-    *bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
+    check_declared_image_size(file);  // before the decoder allocates what the header asks for
+    try {
+      *bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {  // OpenCV's own size bounds throw instead of failing
+      throw std::invalid_argument("cannot read image '" + file.string() + "': " + e.err);
+    }
     if (bgr->empty()) {
       throw std::invalid_argument("cannot read image '" + file.string() + "': not a readable image");
     }

@@ -51,8 +51,9 @@ class FrameSource {
   /// Number of frames, 0 when the container does not say.
   std::size_t total() const { return total_; }
 
-  /// The next frame, or false at the end. @throws std::invalid_argument for an unreadable one
-  /// (or a video of which not even the first frame decodes).
+  /// The next frame, or false at the end. @throws std::invalid_argument for an unreadable one,
+  /// an image whose header declares more than kMaxImagePixels (image_header.hpp), or a video of
+  /// which not even the first frame decodes.
   bool next(cv::Mat* bgr, std::string* source);
 
  private:
