@@ -112,6 +112,21 @@ TEST_F(SimFaultsCli, TheWristCameraFindsAFallenObjectTheSceneCameraCannotSee) {
   for (const json& p : report["episodes_detail"][0]["placed"]) EXPECT_TRUE(p["correct"].get<bool>()) << p.dump();
 }
 
+// Seed 7820: the can slips in transport, lands on its side with its tag away from the scene
+// camera and rolls 0.25 m from where it fell, out of a tour around that point (the previous
+// binary toured there, found nothing and timed out). The scene camera's view, compared with the
+// first frame, shows where it went: the tour goes there and finds it.
+TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
+  const fs::path out = dir_ / "rolled.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy expert --seed 7820 --episodes 1 --faults slip=0.05 --json " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("looking for blue_can with the wrist camera where the scene changed"));
+  EXPECT_THAT(r.output, HasSubstr("the wrist camera found blue_can"));
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
+}
+
 // The learned policy under slip. Seed 7512: its pen falls in transport and the scene camera
 // does not find its tag again; the wrist camera's tour finds it, and the skill takes it again
 // after a homing move. Seed 7562: the tour finds the pen fallen into its bin, the last object,

@@ -15,6 +15,7 @@
 #include "vbc/app/loop/flat_tag.hpp"
 #include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/lying_object.hpp"
+#include "vbc/app/loop/scene_change.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
@@ -121,6 +122,12 @@ struct ExpertPolicy::Episode {
   // Per object that fell and is not looked for yet: the point below the TCP when it fell, on
   // the table, in the base frame.
   std::vector<std::optional<vpTranslationVector>> fell_at;
+  std::vector<double> fell_t;  // per object that fell: when [s]
+  cv::Mat scene_at_start;       // the scene camera's first image, the arm at home
+  std::vector<vpTranslationVector> start_w;  // per object: where it stood then (world)
+  // Per object that fell, not known: where the scene camera's view changed unexplained, seen
+  // from home at rest (base frame, on the table): the tour's centre rather than fell_at.
+  std::vector<std::optional<vpTranslationVector>> changed_at;
   std::unique_ptr<FallenObjectSearch> search;  // the wrist camera's tour around fell_at
   int searched = -1;  // the object the tour looks for
   bool waiting = false;  // every object left is one the scene camera has not found (yet)
@@ -149,6 +156,10 @@ ExpertPolicy::ExpertPolicy(ExpertConfig config) : config_(std::move(config)) {
   }
   config_.home.validate();
   config_.search.validate();
+  if (!(config_.fall_settle_s >= 0 && std::isfinite(config_.fall_settle_s))) {
+    throw std::invalid_argument("ExpertConfig::fall_settle_s = " + std::to_string(config_.fall_settle_s) +
+                                ". Violated constraint: fall_settle_s >= 0");
+  }
   if (!(config_.search_after_s >= 0 && std::isfinite(config_.search_after_s))) {
     throw std::invalid_argument("ExpertConfig::search_after_s = " + std::to_string(config_.search_after_s) +
                                 ". Violated constraint: search_after_s >= 0");
@@ -245,6 +256,9 @@ void ExpertPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   ep->fell.assign(cell.objects.size(), false);
   ep->lying.assign(cell.objects.size(), std::nullopt);
   ep->fell_at.assign(cell.objects.size(), std::nullopt);
+  ep->fell_t.assign(cell.objects.size(), 0.0);
+  ep->changed_at.assign(cell.objects.size(), std::nullopt);
+  ep->start_w.assign(cell.objects.size(), vpTranslationVector());
   for (std::size_t i = 0; i < cell.objects.size(); ++i) ep->handled[i] = ep->bin_of[i] < 0;
   perception::TagDetectorConfig d = config_.detector;
   d.families = scenario_tag_families(cell);
@@ -289,6 +303,41 @@ Action ExpertPolicy::decide(const Observation& obs) {
              truth.objects[i].w_M_o[2][3] < sim::half_height(truth.objects[i].config) + 0.01 &&
              truth.grasped != static_cast<int>(i);
     };
+    // A fallen object the scene camera has not found, whose tour has not started: where the
+    // scene changed since the start, and no bin, object start or known object explains it.
+    auto locate_by_change = [&](const cv::Mat& image, const vpHomogeneousMatrix& w_M_c) {
+      std::vector<Footprint> explained;
+      auto footprint = [](const sim::ObjectConfig& o) {
+        const std::array<double, 3> e = sim::half_extents(o);
+        return std::hypot(e[0], e[1], e[2]) + 0.02;
+      };
+      for (const auto& b : truth.bins) {
+        const double r = 0.5 * std::hypot(b.config.inner_size[0], b.config.inner_size[1]) + b.config.wall_thickness + 0.02;
+        explained.push_back({b.config.w_M_k.getTranslationVector(), r});
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        explained.push_back({ep.start_w[k], footprint(truth.objects[k].config)});
+        if (const auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(),
+                                         [&](const auto& e) { return same_tag(e.first, truth.objects[k].config.tag); });
+            it != ep.scene_tags.end()) {
+          explained.push_back({(truth.w_M_b * it->second).getTranslationVector(), footprint(truth.objects[k].config)});
+        }
+      }
+      const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
+      const vpTranslationVector w_c = w_M_c.getTranslationVector(), w_base = truth.w_M_b.getTranslationVector();
+      const double nearer_than_base = std::hypot(w_base[0] - w_c[0], w_base[1] - w_c[1]) - 0.05;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!ep.fell_at[i] || ep.changed_at[i]) continue;
+        const std::array<double, 3> e = sim::half_extents(truth.objects[i].config);
+        const auto w_p = locate_unexplained_change(ep.scene_at_start, image, cam.view.cam, w_M_c,
+                                                   std::min({e[0], e[1], e[2]}), explained, nearer_than_base);
+        if (!w_p) continue;
+        const vpHomogeneousMatrix w_M_p(vpTranslationVector((*w_p)[0], (*w_p)[1], 0.0), vpRotationMatrix());
+        ep.changed_at[i] = (truth.w_M_b.inverse() * w_M_p).getTranslationVector();
+        spdlog::debug("expert: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m: {} may lie there", obs.t,
+                      (*w_p)[0], (*w_p)[1], truth.objects[i].name);
+      }
+    };
     const double period = 1.0 / ep.scenario->control_rate;
     const vpHomogeneousMatrix e_M_c = arm->e_M_c();
     if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, e_M_c, config_.search);
@@ -298,6 +347,13 @@ Action ExpertPolicy::decide(const Observation& obs) {
         static_cast<std::size_t>(ep.scene) < obs.images.size() && !obs.images[ep.scene].empty()) {
       const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
       std::vector<perception::TagDetection> scene_tags;
+      const bool at_rest_home = ep.ticks == 0 || (ep.waiting && ep.still_since && !ep.search->active());
+      if (at_rest_home) obs.need_all(static_cast<std::size_t>(ep.scene));
+      if (ep.ticks == 0) {
+        ep.scene_at_start = obs.images[ep.scene].clone();
+        for (std::size_t k = 0; k < n; ++k) ep.start_w[k] = truth.objects[k].w_M_o.getTranslationVector();
+      }
+      if (at_rest_home && ep.ticks > 0) locate_by_change(obs.images[ep.scene], obs.w_M_c[ep.scene]);
       need_search_windows(obs, static_cast<std::size_t>(ep.scene), *ep.scene_detector);
       {
         ScopedStage stage(obs.profile, "policy/tag detection scene");
@@ -315,6 +371,11 @@ Action ExpertPolicy::decide(const Observation& obs) {
         }
         for (const auto& b : truth.bins) size = same_tag(d, b.config.tag) ? b.config.tag.size : size;
         if (size <= 0) continue;
+        // A fallen object still bouncing or rolling: its pose is not where it will lie.
+        if (object >= 0 && ep.fell[static_cast<std::size_t>(object)] &&
+            obs.t - ep.fell_t[static_cast<std::size_t>(object)] < config_.fall_settle_s) {
+                  continue;
+        }
         try {
           const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);
           const vpHomogeneousMatrix b_M_t = truth.w_M_b.inverse() * level_tag_pose(pose, obs.w_M_c[ep.scene]);
@@ -375,6 +436,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
                         truth.objects[static_cast<std::size_t>(ep.target)].name, control::phase_name(ep.phase));
           ep.dropped = true;
           ep.fell[static_cast<std::size_t>(ep.target)] = true;
+          ep.fell_t[static_cast<std::size_t>(ep.target)] = obs.t;
           ep.fell_at[static_cast<std::size_t>(ep.target)] = table_point_below(truth.w_M_b, arm->b_M_e() * truth.e_M_tcp);
           ep.lying[static_cast<std::size_t>(ep.target)].reset();
           ep.object_over = true;
@@ -389,7 +451,11 @@ Action ExpertPolicy::decide(const Observation& obs) {
           }
         }
       }
-      if (ep.phase != before) ep.goal_since.reset();
+      if (ep.phase != before) {
+        ep.goal_since.reset();
+        spdlog::debug("expert: t {:.2f} s, {}: {} -> {}", obs.t, truth.objects[static_cast<std::size_t>(ep.target)].name,
+                      control::phase_name(before), control::phase_name(ep.phase));
+      }
     }
     if (!ep.finished && (ep.target < 0 || ep.object_over)) {
       if (ep.target >= 0 && !ep.dropped) ep.handled[static_cast<std::size_t>(ep.target)] = true;
@@ -450,9 +516,12 @@ Action ExpertPolicy::decide(const Observation& obs) {
       if (!ep.search->active() && ep.still_since && obs.t - *ep.still_since >= config_.search_after_s) {
         for (std::size_t i = 0; i < n && !ep.search->active(); ++i) {
           if (!ep.fell_at[i] || ep.handled[i] || placed(i) || known(i)) continue;
-          spdlog::debug("expert: t {:.2f} s, looking for {} with the wrist camera", obs.t, truth.objects[i].name);
-          ep.search->start(*ep.fell_at[i], *arm, command_in_force(ep.sent, arm->qdot()));
+          spdlog::debug("expert: t {:.2f} s, looking for {} with the wrist camera{}", obs.t, truth.objects[i].name,
+                        ep.changed_at[i] ? " where the scene changed" : " where it fell");
+          ep.search->start(ep.changed_at[i] ? *ep.changed_at[i] : *ep.fell_at[i], *arm,
+                           command_in_force(ep.sent, arm->qdot()));
           ep.fell_at[i].reset();  // one tour per fall
+          ep.changed_at[i].reset();
           ep.searched = static_cast<int>(i);
         }
       }

@@ -19,6 +19,7 @@
 #include "vbc/app/loop/frame_hold.hpp"
 #include "vbc/app/loop/lying_object.hpp"
 #include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/loop/scene_change.hpp"
 #include "vbc/app/loop/search_windows.hpp"
 #include "vbc/app/loop/servo_driver.hpp"
 #include "vbc/perception/tag_family.hpp"
@@ -72,6 +73,7 @@ struct Track {
   sim::TagConfig tag;
   vpHomogeneousMatrix w_M_t;
   long seen_tick = -1;
+  vpTranslationVector start_w;  // where it was first seen (world)
   std::vector<double> votes;  // per model class
   int class_frames = 0;
   bool handled = false;
@@ -110,8 +112,13 @@ struct LearnedPolicy::Episode {
     double t = 0;
     long settled_tick = 0;  // sightings from this tick on are of the object at rest
     bool searched = false;
+    bool looked_at_rest = false;  // the scene camera has looked with the arm home, at rest
+    // Where that look saw the scene changed unexplained (base frame, on the table): the
+    // tour's centre rather than b_point.
+    std::optional<vpTranslationVector> changed_at;
   };
   std::optional<Fall> fall;
+  cv::Mat scene_at_start;  // the scene camera's first frame
   std::unique_ptr<FallenObjectSearch> search;
   std::optional<LyingGrasp> target_lying;  // the skill grasps the target blind, lying
   std::vector<int> started_in_bin;
@@ -236,6 +243,11 @@ void LearnedPolicy::look(const Observation& obs) {
   ++scene_frames_;
   std::vector<std::size_t> seen;
   std::vector<perception::TagDetection> detections;
+  const bool fallen_unseen_at_rest = ep.fall && !ep.fall->searched && !ep.fall->changed_at &&
+                                     !ep.homing->active() && obs.t - ep.fall->t >= config_.fall_settle_s;
+  if (ep.ticks == 0 || fallen_unseen_at_rest) obs.need_all(static_cast<std::size_t>(ep.scene));
+  if (ep.ticks == 0) ep.scene_at_start = frame.clone();  // the arm at home, nothing moved yet
+  if (fallen_unseen_at_rest) locate_fallen_by_change(obs);
   need_search_windows(obs, static_cast<std::size_t>(ep.scene), *ep.scene_detector);
   {
     ScopedStage stage(obs.profile, "policy/tag detection scene");
@@ -275,6 +287,7 @@ void LearnedPolicy::look(const Observation& obs) {
         Track t;
         t.tag = tag;
         t.votes.assign(ep.classes.classes.size(), 0.0);
+        t.start_w = w_M_t.getTranslationVector();
         ep.tracks.push_back(t);
         it = ep.tracks.end() - 1;
       }
@@ -389,6 +402,41 @@ void LearnedPolicy::locate_scene_camera(const Observation& obs, const std::vecto
     } catch (const std::exception&) {
     }
   }
+}
+
+// Where the scene camera's view changed since the start and no bin, object start or object
+// seen elsewhere explains it: where the fallen target may lie with its tag turned away.
+void LearnedPolicy::locate_fallen_by_change(const Observation& obs) {
+  Episode& ep = *ep_;
+  Episode::Fall& fall = *ep.fall;
+  fall.looked_at_rest = true;
+  const sim::SimConfig& cell = ep.scenario->sim;
+  std::vector<Footprint> explained;
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) {
+    const sim::BinConfig& bin = cell.bins[b];
+    const double r = 0.5 * std::hypot(bin.inner_size[0], bin.inner_size[1]) + bin.wall_thickness + 0.02;
+    explained.push_back({bin_pose(b).getTranslationVector(), r});
+  }
+  for (std::size_t k = 0; k < ep.tracks.size(); ++k) {
+    const Track& t = ep.tracks[k];
+    const std::array<double, 3> e = sim::half_extents(ep.classes.geometry[static_cast<std::size_t>(t.cls())]);
+    const double r = std::hypot(e[0], e[1], e[2]) + 0.02;
+    explained.push_back({t.start_w, r});
+    if (static_cast<int>(k) != ep.target) explained.push_back({t.w_M_t.getTranslationVector(), r});
+  }
+  const std::size_t scene = static_cast<std::size_t>(ep.scene);
+  const vpHomogeneousMatrix w_M_s = ep.w_M_scene ? *ep.w_M_scene : obs.w_M_c[scene];
+  const vpTranslationVector w_s = w_M_s.getTranslationVector(), w_base = cell.arm.w_M_b.getTranslationVector();
+  const Track& target = ep.tracks[static_cast<std::size_t>(ep.target)];
+  const std::array<double, 3> e = sim::half_extents(ep.classes.geometry[static_cast<std::size_t>(target.cls())]);
+  const auto w_p = locate_unexplained_change(ep.scene_at_start, obs.images[scene], (*obs.cameras)[scene].view.cam, w_M_s,
+                                             std::min({e[0], e[1], e[2]}), explained,
+                                             std::hypot(w_base[0] - w_s[0], w_base[1] - w_s[1]) - 0.05);
+  if (!w_p) return;
+  const vpHomogeneousMatrix w_M_p(vpTranslationVector((*w_p)[0], (*w_p)[1], 0.0), vpRotationMatrix());
+  fall.changed_at = (cell.arm.w_M_b.inverse() * w_M_p).getTranslationVector();
+  spdlog::debug("learned: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m: tag {} may lie there", obs.t, (*w_p)[0],
+                (*w_p)[1], target.tag.id);
 }
 
 // A bin's centre in the world: from its tag as the scene camera last saw it, else where the
@@ -529,12 +577,14 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   }
   const auto qdot = ep.homing->active() ? ep.homing->tick(arm.q(), period) : std::nullopt;
   action->qdot = qdot ? *qdot : braking_stop(ep.sent, arm.dof(), config_.skill.servo.max_joint_acceleration, period);
-  if (!qdot && obs.t - fall.t >= config_.fall_settle_s + config_.search_after_s) {
-    // Not seen at rest from a clear view: the wrist camera looks around where it fell.
+  if (!qdot && fall.looked_at_rest && obs.t - fall.t >= config_.fall_settle_s + config_.search_after_s) {
+    // Not seen at rest from a clear view: the wrist camera looks around where the scene
+    // changed, else where it fell.
     if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, arm.e_M_c(), config_.search);
-    ep.search->start(fall.b_point, arm, command_in_force(ep.sent, arm.qdot()));
+    ep.search->start(fall.changed_at ? *fall.changed_at : fall.b_point, arm, command_in_force(ep.sent, arm.qdot()));
     fall.searched = true;
-    spdlog::debug("learned: t {:.2f} s, looking for tag {} with the wrist camera", obs.t, t.tag.id);
+    spdlog::debug("learned: t {:.2f} s, looking for tag {} with the wrist camera {}", obs.t, t.tag.id,
+                  fall.changed_at ? "where the scene changed" : "where it fell");
   }
   return false;
 }

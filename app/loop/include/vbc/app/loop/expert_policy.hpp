@@ -52,9 +52,12 @@ struct ExpertConfig {
   /// velocity and acceleration limits: steering straight from a bin to the next object could
   /// fold the arm.
   control::JointHomingConfig home;
-  /// A fallen object the scene camera has not found where it fell (`--faults slip`): the wrist
-  /// camera looks for it around the point it fell from, once the expert has waited still at
-  /// home this long for the scene camera [s].
+  /// An object that fell from the gripper (`--faults slip`): the scene camera's sightings this
+  /// long after the fall are of it at rest [s] (earlier ones, of it still bouncing or rolling,
+  /// are ignored). One the scene camera has not found where it fell: the wrist camera looks for
+  /// it around the point it fell from, once the expert has waited still at home
+  /// search_after_s for the scene camera [s].
+  double fall_settle_s = 1.0;
   FallenSearchConfig search;
   double search_after_s = 1.0;
   /// One step of an explicit plan: put the object of this name into the bin of this name.

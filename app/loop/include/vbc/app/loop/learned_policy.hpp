@@ -104,6 +104,7 @@ class LearnedPolicy : public Policy {
   void look(const Observation& obs);
   void locate_scene_camera(const Observation& obs, const std::vector<perception::TagDetection>& detections);
   vpHomogeneousMatrix bin_pose(std::size_t bin) const;
+  void locate_fallen_by_change(const Observation& obs);
   bool choose_target(const Observation& obs);
   bool recover_fallen(const Observation& obs, Action* action);
   static constexpr int kCameraFrames = 10;  ///< reference-tag sightings averaged for the camera pose
