@@ -2,7 +2,7 @@
 // world x, image y along world -y), so that pixel (u, v) sees the table point
 // ((u - u0) / px, -(v - v0) / py) m, analytically. A grey patch drawn at a known pixel is found
 // at its table point; one inside a footprint, beyond `farthest` or smaller than min_area_px is
-// not.
+// not, and one touching a footprint is found by its part outside it.
 
 #include "vbc/app/loop/scene_change.hpp"
 
@@ -51,14 +51,31 @@ TEST(LocateUnexplainedChange, FindsTheLargestChangeOutsideTheFootprints) {
   ASSERT_TRUE(both.has_value());
   EXPECT_NEAR((*both)[0], -0.2, 0.002);
   EXPECT_NEAR((*both)[1], -0.2, 0.002);
-  // The larger one explained (a bin there): the other.
-  const std::vector<Footprint> bin = {{vpTranslationVector(-0.2, -0.2, 0), 0.1}};
+  // The larger one explained (a bin there, 0.1 m square): the other.
+  const std::vector<Footprint> bin = {{vpHomogeneousMatrix(-0.2, -0.2, 0.02, 0, 0, 0), {0.05, 0.05, 0.02}}};
   const auto other = locate_unexplained_change(view.reference, now, view.cam, view.w_M_c, 0.0, bin, 10.0);
   ASSERT_TRUE(other.has_value());
   EXPECT_NEAR((*other)[0], 0.2, 0.002);
   EXPECT_NEAR((*other)[1], 0.2, 0.002);
   // Both beyond `farthest` (0.28 m from the camera's foot): none.
   EXPECT_FALSE(locate_unexplained_change(view.reference, now, view.cam, view.w_M_c, 0.0, {}, 0.25).has_value());
+}
+
+// An object placed at a footprint (its start, say) and a fallen one touching it: one region of
+// change, whose centroid lies between them; the footprint's image cleared first, the fallen one
+// alone, pixels 436 to 456 across (x 0.232 to 0.272 m), centred at x 0.252 m.
+TEST(LocateUnexplainedChange, AChangeTouchingAFootprintIsFoundByItsPartOutside) {
+  const TopView view;
+  cv::Mat now = with_patch(view.reference, {420, 140}, 12);  // u 408 to 432: at the footprint
+  now = with_patch(now, {444, 140}, 12);                      // u 432 to 456: touches it
+  const std::vector<Footprint> start = {{vpHomogeneousMatrix(0.2, 0.2, 0.0, 0, 0, 0), {0.03, 0.03, 0.0}}};
+  const auto merged = locate_unexplained_change(view.reference, now, view.cam, view.w_M_c, 0.0, {}, 10.0);
+  ASSERT_TRUE(merged.has_value());
+  EXPECT_NEAR((*merged)[0], 0.224, 0.002);  // u 408 to 456: between the two
+  const auto fallen = locate_unexplained_change(view.reference, now, view.cam, view.w_M_c, 0.0, start, 10.0);
+  ASSERT_TRUE(fallen.has_value());
+  EXPECT_NEAR((*fallen)[0], 0.252, 0.002);
+  EXPECT_NEAR((*fallen)[1], 0.2, 0.002);
 }
 
 TEST(LocateUnexplainedChange, IgnoresNoiseSmallChangesAndUnequalImages) {

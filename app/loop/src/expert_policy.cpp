@@ -307,20 +307,13 @@ Action ExpertPolicy::decide(const Observation& obs) {
     // scene changed since the start, and no bin, object start or known object explains it.
     auto locate_by_change = [&](const cv::Mat& image, const vpHomogeneousMatrix& w_M_c) {
       std::vector<Footprint> explained;
-      auto footprint = [](const sim::ObjectConfig& o) {
-        const std::array<double, 3> e = sim::half_extents(o);
-        return std::hypot(e[0], e[1], e[2]) + 0.02;
-      };
-      for (const auto& b : truth.bins) {
-        const double r = 0.5 * std::hypot(b.config.inner_size[0], b.config.inner_size[1]) + b.config.wall_thickness + 0.02;
-        explained.push_back({b.config.w_M_k.getTranslationVector(), r});
-      }
+      for (const auto& b : truth.bins) explained.push_back(bin_footprint(b.config, b.config.w_M_k));
       for (std::size_t k = 0; k < n; ++k) {
-        explained.push_back({ep.start_w[k], footprint(truth.objects[k].config)});
+        explained.push_back(object_footprint(truth.objects[k].config, ep.start_w[k]));
         if (const auto it = std::find_if(ep.scene_tags.begin(), ep.scene_tags.end(),
                                          [&](const auto& e) { return same_tag(e.first, truth.objects[k].config.tag); });
-            it != ep.scene_tags.end()) {
-          explained.push_back({(truth.w_M_b * it->second).getTranslationVector(), footprint(truth.objects[k].config)});
+            it != ep.scene_tags.end() && static_cast<int>(k) != ep.target) {
+          explained.push_back(object_footprint(truth.objects[k].config, (truth.w_M_b * it->second).getTranslationVector()));
         }
       }
       const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];

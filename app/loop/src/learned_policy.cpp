@@ -412,17 +412,12 @@ void LearnedPolicy::locate_fallen_by_change(const Observation& obs) {
   fall.looked_at_rest = true;
   const sim::SimConfig& cell = ep.scenario->sim;
   std::vector<Footprint> explained;
-  for (std::size_t b = 0; b < cell.bins.size(); ++b) {
-    const sim::BinConfig& bin = cell.bins[b];
-    const double r = 0.5 * std::hypot(bin.inner_size[0], bin.inner_size[1]) + bin.wall_thickness + 0.02;
-    explained.push_back({bin_pose(b).getTranslationVector(), r});
-  }
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) explained.push_back(bin_footprint(cell.bins[b], bin_pose(b)));
   for (std::size_t k = 0; k < ep.tracks.size(); ++k) {
     const Track& t = ep.tracks[k];
-    const std::array<double, 3> e = sim::half_extents(ep.classes.geometry[static_cast<std::size_t>(t.cls())]);
-    const double r = std::hypot(e[0], e[1], e[2]) + 0.02;
-    explained.push_back({t.start_w, r});
-    if (static_cast<int>(k) != ep.target) explained.push_back({t.w_M_t.getTranslationVector(), r});
+    const sim::ObjectConfig& geometry = ep.classes.geometry[static_cast<std::size_t>(t.cls())];
+    explained.push_back(object_footprint(geometry, t.start_w));
+    if (static_cast<int>(k) != ep.target) explained.push_back(object_footprint(geometry, t.w_M_t.getTranslationVector()));
   }
   const std::size_t scene = static_cast<std::size_t>(ep.scene);
   const vpHomogeneousMatrix w_M_s = ep.w_M_scene ? *ep.w_M_scene : obs.w_M_c[scene];

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include <opencv2/imgproc.hpp>
+#include <visp3/core/vpMeterPixelConversion.h>
 #include <visp3/core/vpPixelMeterConversion.h>
 
 namespace vbc::app {
@@ -17,13 +18,48 @@ cv::Mat grey(const cv::Mat& image) {
   return g;
 }
 
-bool explained_by(const vpTranslationVector& p, const std::vector<Footprint>& footprints) {
-  return std::any_of(footprints.begin(), footprints.end(), [&](const Footprint& f) {
-    return std::hypot(p[0] - f.w_centre[0], p[1] - f.w_centre[1]) < f.radius;
-  });
+// Clears the image of each footprint's box (its eight corners' convex hull) from `mask`.
+void clear_footprints(cv::Mat* mask, const std::vector<Footprint>& footprints, const vpCameraParameters& cam,
+                      const vpHomogeneousMatrix& w_M_c) {
+  const vpHomogeneousMatrix c_M_w = w_M_c.inverse();
+  for (const Footprint& f : footprints) {
+    std::vector<cv::Point> corners;
+    for (int k = 0; k < 8; ++k) {
+      const vpHomogeneousMatrix f_M_p(vpTranslationVector((k & 1 ? 1 : -1) * f.half_extents[0],
+                                                          (k & 2 ? 1 : -1) * f.half_extents[1],
+                                                          (k & 4 ? 1 : -1) * f.half_extents[2]),
+                                      vpRotationMatrix());
+      const vpTranslationVector c_p = (c_M_w * f.w_M_f * f_M_p).getTranslationVector();
+      if (c_p[2] <= 1e-6) continue;  // behind the camera
+      double u = 0, v = 0;
+      vpMeterPixelConversion::convertPoint(cam, c_p[0] / c_p[2], c_p[1] / c_p[2], u, v);
+      corners.emplace_back(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
+    }
+    if (corners.size() < 3) continue;
+    std::vector<cv::Point> hull;
+    cv::convexHull(corners, hull);
+    cv::fillConvexPoly(*mask, hull, cv::Scalar(0));
+  }
 }
 
 }  // namespace
+
+Footprint bin_footprint(const sim::BinConfig& bin, const vpHomogeneousMatrix& w_M_k) {
+  Footprint f;
+  f.w_M_f = w_M_k * vpHomogeneousMatrix(0, 0, 0.5 * bin.wall_height, 0, 0, 0);
+  f.half_extents = {0.5 * bin.inner_size[0] + bin.wall_thickness + 0.005,
+                    0.5 * bin.inner_size[1] + bin.wall_thickness + 0.005, 0.5 * bin.wall_height};
+  return f;
+}
+
+Footprint object_footprint(const sim::ObjectConfig& object, const vpTranslationVector& w_centre) {
+  const std::array<double, 3> e = sim::half_extents(object);
+  const double side = std::hypot(e[0], e[1]) + 0.01, top = *std::max_element(e.begin(), e.end());
+  Footprint f;
+  f.w_M_f = vpHomogeneousMatrix(w_centre[0], w_centre[1], top, 0, 0, 0);
+  f.half_extents = {side, side, top};
+  return f;
+}
 
 std::optional<vpTranslationVector> table_point_at_pixel(double u, double v, const vpCameraParameters& cam,
                                                         const vpHomogeneousMatrix& w_M_c, double height) {
@@ -48,6 +84,7 @@ std::optional<vpTranslationVector> locate_unexplained_change(const cv::Mat& refe
   cv::Mat diff, mask;
   cv::absdiff(grey(reference), grey(now), diff);
   cv::threshold(diff, mask, config.threshold, 255, cv::THRESH_BINARY);
+  clear_footprints(&mask, explained, cam, w_M_c);
   if (config.open_px > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(config.open_px, config.open_px)));
@@ -62,7 +99,7 @@ std::optional<vpTranslationVector> locate_unexplained_change(const cv::Mat& refe
   for (int k : order) {
     if (stats.at<int>(k, cv::CC_STAT_AREA) < config.min_area_px) break;
     const auto p = table_point_at_pixel(centroids.at<double>(k, 0), centroids.at<double>(k, 1), cam, w_M_c, height);
-    if (!p || explained_by(*p, explained)) continue;
+    if (!p) continue;
     const vpTranslationVector o = w_M_c.getTranslationVector();
     if (std::hypot((*p)[0] - o[0], (*p)[1] - o[1]) <= farthest) return p;
   }

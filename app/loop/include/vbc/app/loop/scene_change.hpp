@@ -8,6 +8,7 @@
 /// the bins' contents, and the fallen object. The first two are known (footprints); the largest
 /// changed region outside them is where the wrist camera looks (FallenObjectSearch).
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -15,6 +16,8 @@
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpTranslationVector.h>
+
+#include "vbc/sim/sim_config.hpp"
 
 namespace vbc::app {
 
@@ -24,17 +27,24 @@ struct SceneChangeConfig {
   int open_px = 3;        ///< morphological opening of the change mask, side [pixels]
 };
 
-/// A disc on the table whose changes are explained (a bin, an object's start or where a known
-/// object is now), in the world.
+/// A box on the table whose changes are explained (a bin, an object's start or where a known
+/// object is now), in the world: its image is taken out of the changes before they are grouped
+/// into regions, so that a fallen object beside it is not merged with it.
 struct Footprint {
-  vpTranslationVector w_centre;
-  double radius = 0;  ///< [m]
+  vpHomogeneousMatrix w_M_f;  ///< the box's centre and axes
+  std::array<double, 3> half_extents{0, 0, 0};  ///< [m]
 };
+
+/// A bin's footprint: its walls 5 mm out, from the table to their top; `w_M_k` its centre.
+Footprint bin_footprint(const sim::BinConfig& bin, const vpHomogeneousMatrix& w_M_k);
+/// An object's where it stands or lies (its centre at `w_centre`'s x and y, any yaw): a square of
+/// its half diagonal plus 1 cm, from the table up to its largest size.
+Footprint object_footprint(const sim::ObjectConfig& object, const vpTranslationVector& w_centre);
 
 /// The point on the table plane z = `height` (world) seen at the centroid of the largest
 /// region where `now` differs from `reference` (both BGR or grey, of one size, from the camera
-/// `cam` at `w_M_c`) whose point lies outside every footprint and at most `farthest` from the
-/// camera, horizontally; std::nullopt when there is none (or the images differ in size).
+/// `cam` at `w_M_c`) outside every footprint's image, whose point lies at most `farthest` from
+/// the camera, horizontally; std::nullopt when there is none (or the images differ in size).
 /// `farthest` keeps out the arm: it stands up from its base, so its pixels' table points lie
 /// beyond the base, seen from the camera (the arm is home in both images, but not to the pixel).
 std::optional<vpTranslationVector> locate_unexplained_change(const cv::Mat& reference, const cv::Mat& now,
