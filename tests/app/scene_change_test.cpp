@@ -2,7 +2,8 @@
 // world x, image y along world -y), so that pixel (u, v) sees the table point
 // ((u - u0) / px, -(v - v0) / py) m, analytically. A grey patch drawn at a known pixel is found
 // at its table point; one inside a footprint, beyond `farthest` or smaller than min_area_px is
-// not, and one touching a footprint is found by its part outside it.
+// not, and one touching a footprint is found by its part outside it. fallen_object_by_change:
+// the same on an object's half size, in the base frame.
 
 #include "vbc/app/loop/scene_change.hpp"
 
@@ -76,6 +77,26 @@ TEST(LocateUnexplainedChange, AChangeTouchingAFootprintIsFoundByItsPartOutside) 
   ASSERT_TRUE(fallen.has_value());
   EXPECT_NEAR((*fallen)[0], 0.252, 0.002);
   EXPECT_NEAR((*fallen)[1], 0.2, 0.002);
+}
+
+// A 10 cm box: its change is looked for on the plane 5 cm up (its smallest half size), so the
+// patch at pixel (420, 140) is at world (0.19, 0.19); the base at world (0, 0.5) puts it at
+// (0.19, -0.31) in the base frame, on the table. A base nearer the camera than the change (at
+// (0, 0.25): 0.2 m from the camera's foot, the change 0.27 m) rules it out, as it does the arm.
+TEST(FallenObjectByChange, IsTheChangeAtTheObjectsHalfSizeInTheBaseFrame) {
+  const TopView view;
+  const cv::Mat now = with_patch(view.reference, {420, 140}, 12);
+  sim::ObjectConfig box;
+  box.size = {0.1, 0.1, 0.1};
+  const auto b_p = fallen_object_by_change(view.reference, now, view.cam, view.w_M_c,
+                                           vpHomogeneousMatrix(0, 0.5, 0, 0, 0, 0), box, {});
+  ASSERT_TRUE(b_p.has_value());
+  EXPECT_NEAR((*b_p)[0], 0.19, 0.002);
+  EXPECT_NEAR((*b_p)[1], -0.31, 0.002);
+  EXPECT_NEAR((*b_p)[2], 0.0, 1e-9);
+  EXPECT_FALSE(fallen_object_by_change(view.reference, now, view.cam, view.w_M_c,
+                                       vpHomogeneousMatrix(0, 0.25, 0, 0, 0, 0), box, {})
+                   .has_value());
 }
 
 TEST(LocateUnexplainedChange, IgnoresNoiseSmallChangesAndUnequalImages) {

@@ -317,18 +317,13 @@ Action ExpertPolicy::decide(const Observation& obs) {
         }
       }
       const ScenarioCamera& cam = (*obs.cameras)[static_cast<std::size_t>(ep.scene)];
-      const vpTranslationVector w_c = w_M_c.getTranslationVector(), w_base = truth.w_M_b.getTranslationVector();
-      const double nearer_than_base = std::hypot(w_base[0] - w_c[0], w_base[1] - w_c[1]) - 0.05;
       for (std::size_t i = 0; i < n; ++i) {
         if (!ep.fell_at[i] || ep.changed_at[i]) continue;
-        const std::array<double, 3> e = sim::half_extents(truth.objects[i].config);
-        const auto w_p = locate_unexplained_change(ep.scene_at_start, image, cam.view.cam, w_M_c,
-                                                   std::min({e[0], e[1], e[2]}), explained, nearer_than_base);
-        if (!w_p) continue;
-        const vpHomogeneousMatrix w_M_p(vpTranslationVector((*w_p)[0], (*w_p)[1], 0.0), vpRotationMatrix());
-        ep.changed_at[i] = (truth.w_M_b.inverse() * w_M_p).getTranslationVector();
-        spdlog::debug("expert: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m: {} may lie there", obs.t,
-                      (*w_p)[0], (*w_p)[1], truth.objects[i].name);
+        ep.changed_at[i] = fallen_object_by_change(ep.scene_at_start, image, cam.view.cam, w_M_c, truth.w_M_b,
+                                                   truth.objects[i].config, explained);
+        if (!ep.changed_at[i]) continue;
+        spdlog::debug("expert: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m in the base frame: {} may lie there",
+                      obs.t, (*ep.changed_at[i])[0], (*ep.changed_at[i])[1], truth.objects[i].name);
       }
     };
     const double period = 1.0 / ep.scenario->control_rate;
@@ -367,7 +362,7 @@ Action ExpertPolicy::decide(const Observation& obs) {
         // A fallen object still bouncing or rolling: its pose is not where it will lie.
         if (object >= 0 && ep.fell[static_cast<std::size_t>(object)] &&
             obs.t - ep.fell_t[static_cast<std::size_t>(object)] < config_.fall_settle_s) {
-                  continue;
+          continue;
         }
         try {
           const perception::TagPose pose = perception::estimate_tag_pose(d.corners, cam.view.cam, size);

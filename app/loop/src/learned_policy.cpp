@@ -421,17 +421,13 @@ void LearnedPolicy::locate_fallen_by_change(const Observation& obs) {
   }
   const std::size_t scene = static_cast<std::size_t>(ep.scene);
   const vpHomogeneousMatrix w_M_s = ep.w_M_scene ? *ep.w_M_scene : obs.w_M_c[scene];
-  const vpTranslationVector w_s = w_M_s.getTranslationVector(), w_base = cell.arm.w_M_b.getTranslationVector();
   const Track& target = ep.tracks[static_cast<std::size_t>(ep.target)];
-  const std::array<double, 3> e = sim::half_extents(ep.classes.geometry[static_cast<std::size_t>(target.cls())]);
-  const auto w_p = locate_unexplained_change(ep.scene_at_start, obs.images[scene], (*obs.cameras)[scene].view.cam, w_M_s,
-                                             std::min({e[0], e[1], e[2]}), explained,
-                                             std::hypot(w_base[0] - w_s[0], w_base[1] - w_s[1]) - 0.05);
-  if (!w_p) return;
-  const vpHomogeneousMatrix w_M_p(vpTranslationVector((*w_p)[0], (*w_p)[1], 0.0), vpRotationMatrix());
-  fall.changed_at = (cell.arm.w_M_b.inverse() * w_M_p).getTranslationVector();
-  spdlog::debug("learned: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m: tag {} may lie there", obs.t, (*w_p)[0],
-                (*w_p)[1], target.tag.id);
+  fall.changed_at = fallen_object_by_change(ep.scene_at_start, obs.images[scene], (*obs.cameras)[scene].view.cam, w_M_s,
+                                            cell.arm.w_M_b, ep.classes.geometry[static_cast<std::size_t>(target.cls())],
+                                            explained);
+  if (!fall.changed_at) return;
+  spdlog::debug("learned: t {:.2f} s, the scene changed at ({:.3f}, {:.3f}) m in the base frame: tag {} may lie there",
+                obs.t, (*fall.changed_at)[0], (*fall.changed_at)[1], target.tag.id);
 }
 
 // A bin's centre in the world: from its tag as the scene camera last saw it, else where the

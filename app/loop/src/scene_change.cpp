@@ -96,14 +96,29 @@ std::optional<vpTranslationVector> locate_unexplained_change(const cv::Mat& refe
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
   });
+  const vpTranslationVector o = w_M_c.getTranslationVector();
   for (int k : order) {
     if (stats.at<int>(k, cv::CC_STAT_AREA) < config.min_area_px) break;
     const auto p = table_point_at_pixel(centroids.at<double>(k, 0), centroids.at<double>(k, 1), cam, w_M_c, height);
-    if (!p) continue;
-    const vpTranslationVector o = w_M_c.getTranslationVector();
-    if (std::hypot((*p)[0] - o[0], (*p)[1] - o[1]) <= farthest) return p;
+    if (p && std::hypot((*p)[0] - o[0], (*p)[1] - o[1]) <= farthest) return p;
   }
   return std::nullopt;
+}
+
+std::optional<vpTranslationVector> fallen_object_by_change(const cv::Mat& reference, const cv::Mat& now,
+                                                           const vpCameraParameters& cam,
+                                                           const vpHomogeneousMatrix& w_M_c,
+                                                           const vpHomogeneousMatrix& w_M_b,
+                                                           const sim::ObjectConfig& shape,
+                                                           const std::vector<Footprint>& explained) {
+  const std::array<double, 3> e = sim::half_extents(shape);
+  const vpTranslationVector w_c = w_M_c.getTranslationVector(), w_base = w_M_b.getTranslationVector();
+  const double nearer_than_base = std::hypot(w_base[0] - w_c[0], w_base[1] - w_c[1]) - 0.05;
+  const auto w_p = locate_unexplained_change(reference, now, cam, w_M_c, *std::min_element(e.begin(), e.end()),
+                                             explained, nearer_than_base);
+  if (!w_p) return std::nullopt;
+  const vpHomogeneousMatrix w_M_p(vpTranslationVector((*w_p)[0], (*w_p)[1], 0.0), vpRotationMatrix());
+  return (w_M_b.inverse() * w_M_p).getTranslationVector();
 }
 
 }  // namespace vbc::app

@@ -53,6 +53,17 @@ std::optional<vpTranslationVector> locate_unexplained_change(const cv::Mat& refe
                                                              const std::vector<Footprint>& explained,
                                                              double farthest, const SceneChangeConfig& config = {});
 
+/// Where a fallen object of `shape` may lie, as a tour's centre: locate_unexplained_change on
+/// the plane of its smallest half size (the centre of a lying object's image), nothing farther
+/// from the camera than 5 cm short of the arm base `w_M_b` counted; the point on the table
+/// (world z = 0) in the base frame.
+std::optional<vpTranslationVector> fallen_object_by_change(const cv::Mat& reference, const cv::Mat& now,
+                                                           const vpCameraParameters& cam,
+                                                           const vpHomogeneousMatrix& w_M_c,
+                                                           const vpHomogeneousMatrix& w_M_b,
+                                                           const sim::ObjectConfig& shape,
+                                                           const std::vector<Footprint>& explained);
+
 /// The point on the plane z = `height` (world) seen at pixel (u, v); std::nullopt when the ray
 /// does not reach it (parallel, or behind the camera).
 std::optional<vpTranslationVector> table_point_at_pixel(double u, double v, const vpCameraParameters& cam,
