@@ -53,6 +53,7 @@ void RegionTagDetector::reset() {
   known_.clear();
   windows_.clear();
   calls_ = 0;
+  full_next_ = false;
 }
 
 std::vector<vpRect> RegionTagDetector::windows_for(unsigned width, unsigned height) const {
@@ -91,7 +92,8 @@ std::vector<vpRect> RegionTagDetector::windows_for(unsigned width, unsigned heig
 }
 
 std::optional<std::vector<vpRect>> RegionTagDetector::next_windows(unsigned width, unsigned height) const {
-  if (width != width_ || height != height_ || known_.empty() || calls_ % search_.full_search_every == 0) {
+  if (width != width_ || height != height_ || known_.empty() || calls_ % search_.full_search_every == 0 ||
+      full_next_) {
     return std::nullopt;
   }
   std::vector<vpRect> windows = windows_for(width, height);
@@ -134,6 +136,8 @@ std::vector<TagDetection> RegionTagDetector::detect(const vpImage<unsigned char>
       it->missed = 0;
     }
   }
+  full_next_ = !full && search_.full_search_after_miss &&
+               std::any_of(known_.begin(), known_.end(), [](const Known& k) { return k.missed > 0; });
   known_.erase(std::remove_if(known_.begin(), known_.end(),
                               [&](const Known& k) {
                                 return (full && k.missed > 0) || k.missed > search_.keep_lost_calls;

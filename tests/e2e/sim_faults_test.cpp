@@ -129,7 +129,7 @@ TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
 
 // The learned policy under slip. Seed 7512: its pen falls in transport and the scene camera
 // does not find its tag again; the wrist camera's tour finds it, and the skill takes it again
-// after a homing move. Seed 7562: the tour finds the pen fallen into its bin, the last object,
+// from where the tour saw it. Seed 7562: the tour finds the pen fallen into its bin, the last object,
 // and the episode ends. The first versions of this recovery commanded zero speed on the tick
 // the tour ended, and on the tick the episode did, jumps from the tour's speeds at 30 and
 // 26 rad/s^2.
@@ -146,6 +146,45 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
     EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9) << "seed " << seed;
     EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0) << "seed " << seed;
   }
+}
+
+// Seed 8803: the box falls in transport and lies on its side, its tag toward the scene camera,
+// which takes it for upright; the approach from above loses the tag. The last versions retried
+// from the same estimate twice in 0.7 s and gave the box up. Now the wrist camera looks for it
+// around its last sighting, finds it lying, and the blind grasp places it.
+TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
+  const fs::path out = dir_ / "learned_lost.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 8803 --episodes 1 --faults slip=0.05 --json " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("tag 1 lost in approach, looking for it with the wrist camera"));
+  EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 1, lying on its side"));
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
+  EXPECT_GE(report["learned"]["tags_lost_looked_for"].get<int>(), 1);
+  EXPECT_EQ(report["learned"]["objects_given_up"].get<int>(), 0);
+  EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
+  EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
+}
+
+// Seed 8932: the can's grasp breaks in place, above its bin's wall, and the can comes to rest
+// outside the bin; the policy had counted it placed. The scene camera sees it there a second
+// later and the policy takes it again (the episode still times out with it in the gripper).
+TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsBin) {
+  const fs::path out = dir_ / "learned_placed_again.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 8932 --episodes 1 --faults slip=0.05 --json " +
+                             out.string());
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("tag 2 came to rest outside every bin"));
+  const std::string chosen = "target tag 2 as 'cylinder'";
+  const std::size_t first = r.output.find(chosen);
+  ASSERT_NE(first, std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(chosen, first + 1), std::string::npos) << "the can was not chosen a second time";
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_EQ(report["learned"]["placed_taken_again"].get<int>(), 1);
+  EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
 }
 
 TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {

@@ -179,6 +179,32 @@ TEST(RenderedSequence, AHiddenTagIsSearchedForKeepLostCallsThenForgotten) {
   EXPECT_TRUE(detector.last_search_was_full());
 }
 
+// A tag that jumps farther than its window's margin between two frames: windows alone miss it
+// until the next periodic full search; with full_search_after_miss the call after the miss
+// searches the whole frame and finds it where the full-frame detector does.
+TEST(RenderedSequence, ATagThatJumpedOutOfItsWindowIsFoundOneCallLaterAfterAMiss) {
+  const vpImage<unsigned char> here = scene({tag_at(1, -0.12, -0.08)});
+  const vpImage<unsigned char> there = scene({tag_at(1, 0.10, 0.06)});  // about 300 px away
+  for (bool after_miss : {false, true}) {
+    RegionSearchConfig search;
+    search.full_search_every = 100;
+    search.full_search_after_miss = after_miss;
+    RegionTagDetector detector({}, search);
+    ASSERT_EQ(detector.detect(here).size(), 1u);  // call 0: full
+    EXPECT_TRUE(detector.detect(there).empty());  // its window, where it was
+    EXPECT_FALSE(detector.last_search_was_full());
+    const std::vector<TagDetection> next = detector.detect(there);
+    EXPECT_EQ(detector.last_search_was_full(), after_miss);
+    if (after_miss) {
+      expect_same_detections(next, TagDetector().detect(there), "after the miss");
+      detector.detect(there);
+      EXPECT_FALSE(detector.last_search_was_full()) << "found again: back to its window";
+    } else {
+      EXPECT_TRUE(next.empty());
+    }
+  }
+}
+
 TEST(RenderedSequence, WindowsCoveringMostOfTheFrameFallBackToAFullSearch) {
   RegionSearchConfig search;
   search.full_search_every = 100;

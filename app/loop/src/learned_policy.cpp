@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -44,6 +45,20 @@ bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const
 
 }  // namespace
 
+control::SkillConfig learned_skill_config() {
+  control::SkillConfig c;
+  c.servo.gain_at_infinity = 2.0;
+  c.servo.gain_at_zero = 4.0;
+  c.move_gain = 8.0;
+  return c;
+}
+
+perception::RegionSearchConfig fast_servo_wrist_search() {
+  perception::RegionSearchConfig c{10};
+  c.full_search_after_miss = true;
+  return c;
+}
+
 void LearnedPolicyConfig::validate() const {
   control::validate(skill);
   detector.validate();
@@ -60,6 +75,7 @@ void LearnedPolicyConfig::validate() const {
   if (!(give_up_s > 0)) fail("give_up_s", give_up_s, "give_up_s > 0");
   if (!(fall_settle_s >= 0 && std::isfinite(fall_settle_s))) fail("fall_settle_s", fall_settle_s, "fall_settle_s >= 0");
   if (!(search_after_s >= 0 && std::isfinite(search_after_s))) fail("search_after_s", search_after_s, "search_after_s >= 0");
+  if (!(place_check_s >= 0 && std::isfinite(place_check_s))) fail("place_check_s", place_check_s, "place_check_s >= 0");
   home.validate();
   search.validate();
 }
@@ -77,6 +93,10 @@ struct Track {
   std::vector<double> votes;  // per model class
   int class_frames = 0;
   bool handled = false;
+  // When it was let go in its bin (-1: not placed, or its place confirmed): a later sighting
+  // outside every bin (it slid off, or fell onto a rim) makes it a target again, once.
+  double placed_t = -1;
+  bool placed_again = false;
   bool fell = false;                // it fell from the gripper, and may lie on its side
   std::optional<LyingGrasp> lying;  // lying on its side, as last seen since it fell
   int cls() const {
@@ -113,6 +133,9 @@ struct LearnedPolicy::Episode {
     long settled_tick = 0;  // sightings from this tick on are of the object at rest
     bool searched = false;
     bool looked_at_rest = false;  // the scene camera has looked with the arm home, at rest
+    // Not a fall: the approach lost the target's tag (the object tilted, leaning or hidden).
+    // The wrist camera tours around its last sighting at once; the failed attempt counts.
+    bool lost = false;
     // Where that look saw the scene changed unexplained (base frame, on the table): the
     // tour's centre rather than b_point.
     std::optional<vpTranslationVector> changed_at;
@@ -194,6 +217,8 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   episode_scene_frames0_ = scene_frames_;
   episode_crops0_ = crops_;
   episode_given_up0_ = given_up_;
+  episode_looked_again0_ = looked_again_;
+  episode_placed_again0_ = placed_again_;
 }
 
 nlohmann::json LearnedPolicy::episode_stats() const {
@@ -210,13 +235,18 @@ nlohmann::json LearnedPolicy::episode_stats() const {
            {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}, {"from", by_phase}}},
             {"scene_frames", scene_frames_ - episode_scene_frames0_},
             {"crops", crops_ - episode_crops0_},
-            {"objects_given_up", given_up_ - episode_given_up0_}}}};
+            {"objects_given_up", given_up_ - episode_given_up0_},
+            {"tags_lost_looked_for", looked_again_ - episode_looked_again0_},
+            {"placed_taken_again", placed_again_ - episode_placed_again0_}}}};
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
   return {{"learned",
            {{"scene_every_ticks", config_.scene_every},
             {"fallback_enabled", config_.decider.fallback},
+            {"skill", {{"gain_at_zero", config_.skill.servo.gain_at_zero},
+                       {"gain_at_infinity", config_.skill.servo.gain_at_infinity},
+                       {"move_gain", config_.skill.move_gain}}},
             {"full_search_every", {{"scene", config_.scene_search.full_search_every},
                                    {"wrist", config_.wrist_search.full_search_every}}}}}};
 }
@@ -231,6 +261,8 @@ nlohmann::json LearnedPolicy::stats() const {
           {"scene_frames", scene_frames_},
           {"crops", crops_},
           {"objects_given_up", given_up_},
+          {"tags_lost_looked_for", looked_again_},
+          {"placed_taken_again", placed_again_},
           {"scene_every_ticks", config_.scene_every}};
 }
 
@@ -243,7 +275,7 @@ void LearnedPolicy::look(const Observation& obs) {
   ++scene_frames_;
   std::vector<std::size_t> seen;
   std::vector<perception::TagDetection> detections;
-  const bool fallen_unseen_at_rest = ep.fall && !ep.fall->searched && !ep.fall->changed_at &&
+  const bool fallen_unseen_at_rest = ep.fall && !ep.fall->lost && !ep.fall->searched && !ep.fall->changed_at &&
                                      !ep.homing->active() && obs.t - ep.fall->t >= config_.fall_settle_s;
   if (ep.ticks == 0 || fallen_unseen_at_rest) obs.need_all(static_cast<std::size_t>(ep.scene));
   if (ep.ticks == 0) ep.scene_at_start = frame.clone();  // the arm at home, nothing moved yet
@@ -293,6 +325,7 @@ void LearnedPolicy::look(const Observation& obs) {
       }
       it->w_M_t = w_M_t;
       it->seen_tick = ep.ticks;
+      if (it->handled && it->placed_t >= 0 && obs.t - it->placed_t >= config_.place_check_s) check_placed(obs, static_cast<std::size_t>(it - ep.tracks.begin()));
       if (it->fell) it->lying = lying_grasp(ep.classes.geometry[static_cast<std::size_t>(it->cls())], pose, w_M_s);
       seen.push_back(static_cast<std::size_t>(it - ep.tracks.begin()));
       ep.last_object_seen_t = obs.t;
@@ -437,6 +470,26 @@ vpHomogeneousMatrix LearnedPolicy::bin_pose(std::size_t b) const {
   return ep_->w_M_bin_tag[b] ? *ep_->w_M_bin_tag[b] * sim::bin_M_tag(bin).inverse() : bin.w_M_k;
 }
 
+// A placed object seen again, place_check_s after it was let go: where it came to rest is in
+// a bin, or it is a target again (once: an object that will not stay in a bin is not chased).
+void LearnedPolicy::check_placed(const Observation& obs, std::size_t track) {
+  Episode& ep = *ep_;
+  Track* t = &ep.tracks[track];
+  const sim::SimConfig& cell = ep.scenario->sim;
+  const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[static_cast<std::size_t>(t->cls())], t->w_M_t);
+  bool in_a_bin = false;
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) in_a_bin |= inside_bin(cell.bins[b], bin_pose(b), w_M_o);
+  t->placed_t = -1;
+  if (in_a_bin || t->placed_again) return;
+  t->handled = false;
+  t->placed_again = true;
+  t->fell = true;  // let go above a bin, it may lie on its side
+  ep.finished = false;
+  ++placed_again_;
+  spdlog::debug("learned: t {:.2f} s, tag {} came to rest outside every bin, at ({:.3f}, {:.3f}) m: taken again",
+                obs.t, t->tag.id, w_M_o[0][3], w_M_o[1][3]);
+}
+
 // The next object: settled class, not handled, not already in a bin; nearest the base first.
 bool LearnedPolicy::choose_target(const Observation& obs) {
   Episode& ep = *ep_;
@@ -483,8 +536,10 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
     ep.driver = std::make_unique<ServoDriver>(config_.skill, wrist.view.cam, obs.arm->e_M_c(), obs.e_M_tcp);
   }
   ep.k_M_slot = k_M_slot;
-  ep.target_lying.reset();
-  ep.driver->start(t.tag, cell.bins[b].tag, pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
+  ep.target_lying = t.fell ? t.lying : std::nullopt;  // taken again after it came to rest outside a bin
+  ep.driver->start(t.tag, cell.bins[b].tag,
+                   ep.target_lying ? lying_pick_place_task(*ep.target_lying, cell.bins[b], k_M_slot)
+                                   : pick_place_task(ep.classes.geometry[c], cell.bins[b], k_M_slot),
                    1.0 / ep.scenario->control_rate);
   ep.decider->start_object();
   ep.homing->start(command_in_force(ep.sent, obs.arm->qdot()));  // at once home for the first object
@@ -534,6 +589,7 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     // It fell into its bin (in transport, above it), down to its floor, not onto a rim: placed.
     spdlog::debug("learned: t {:.2f} s, tag {} fell into its bin", obs.t, t.tag.id);
     t.handled = true;
+    t.placed_t = obs.t;
     ep.target = -1;
     ep.fall.reset();
     if (ep.search) ep.search->stop();
@@ -550,15 +606,19 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
                      t.lying ? lying_pick_place_task(*t.lying, bin, ep.k_M_slot)
                              : pick_place_task(ep.classes.geometry[c], bin, ep.k_M_slot),
                      period);
-    ep.decider->start_object();  // a slip is not a failed attempt
+    if (!fall.lost) ep.decider->start_object();  // a slip is not a failed attempt; a lost tag is
     ep.last.reset();
     ep.tcp_M_tag.reset();
+    // Found by the tour, the wrist camera looks at it from 0.28 m: the approach starts there.
+    // Otherwise the arm is at home or on its way (the scene camera saw it), or the tour ended
+    // wherever its last viewpoint was.
+    const bool toured_to_it = found && ep.search && ep.search->active();
     if (ep.search) ep.search->stop();
     ep.fall.reset();
-    ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    if (!toured_to_it) ep.homing->start(command_in_force(ep.sent, arm.qdot()));
     spdlog::debug("learned: t {:.2f} s, tag {} taken again{}", obs.t, t.tag.id,
                   found ? (t.lying ? ", lying on its side: blind" : "") : ", not seen again");
-    return true;  // homing from this tick on
+    return true;  // the skill (or homing) from this tick on
   }
   action->gripper = config_.skill.gripper_open;
   action->phase = std::string(control::phase_name(Phase::kApproach));
@@ -575,7 +635,7 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     ep.search->start(fall.changed_at ? *fall.changed_at : fall.b_point, arm, command_in_force(ep.sent, arm.qdot()));
     fall.searched = true;
     spdlog::debug("learned: t {:.2f} s, looking for tag {} with the wrist camera {}", obs.t, t.tag.id,
-                  fall.changed_at ? "where the scene changed" : "where it fell");
+                  fall.changed_at ? "where the scene changed" : fall.lost ? "where it was last seen" : "where it fell");
   }
   return false;
 }
@@ -604,9 +664,9 @@ Action LearnedPolicy::decide(const Observation& obs) {
 
     if (!ep.finished && ep.target >= 0 && !ep.fall) {
       const PhaseDecision d = ep.decider->update(ep.last ? &*ep.last : nullptr, arm->holding(), obs.t);
+      const bool failed = ep.last && ep.last->status == control::SkillStatus::kFailed;
       if (d.change != PhaseChange::kNone) {
         static constexpr const char* kWhy[] = {"", "cnn", "fallback", "retry", "release"};
-        const bool failed = ep.last && ep.last->status == control::SkillStatus::kFailed;
         spdlog::debug("learned: t {:.2f} s, tag {}: {} ({}{}{}), cnn at {}", obs.t,
                       ep.tracks[static_cast<std::size_t>(ep.target)].tag.id,
                       d.object_done ? "done" : d.object_failed ? "given up" : control::phase_name(d.phase),
@@ -627,8 +687,29 @@ Action LearnedPolicy::decide(const Observation& obs) {
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
         spdlog::debug("learned: t {:.2f} s, tag {} dropped, waiting to see it again", obs.t, t.tag.id);
       }
+      const bool lost_tag = d.change == PhaseChange::kRetry && !d.object_failed && failed && !arm->holding() &&
+                            !ep.was_holding && ep.last->failure == control::SkillFailure::kFeaturesLost &&
+                            (ep.last->phase == Phase::kApproach || ep.last->phase == Phase::kPreGrasp);
+      if (lost_tag) {
+        // A retry from where the tag was lost sees what the failed attempt saw: look again first.
+        const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+        const vpTranslationVector w_t = t.w_M_t.getTranslationVector();
+        Episode::Fall lost;
+        lost.lost = true;
+        lost.b_point = (ep.scenario->sim.arm.w_M_b.inverse() * vpHomogeneousMatrix(w_t[0], w_t[1], 0, 0, 0, 0))
+                           .getTranslationVector();
+        lost.t = obs.t - config_.fall_settle_s - config_.search_after_s;  // nothing to settle: tour now
+        lost.settled_tick = std::numeric_limits<long>::max();  // only the tour's sightings count
+        lost.looked_at_rest = true;
+        ep.fall = lost;
+        ++looked_again_;
+        spdlog::debug("learned: t {:.2f} s, tag {} lost in {}, looking for it with the wrist camera", obs.t,
+                      t.tag.id, control::phase_name(ep.last->phase));
+      }
       if (d.object_done || d.object_failed) {
-        ep.tracks[static_cast<std::size_t>(ep.target)].handled = true;
+        Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+        t.handled = true;
+        if (d.object_done) t.placed_t = obs.t;
         given_up_ += d.object_failed ? 1 : 0;
         ep.target = -1;
       }

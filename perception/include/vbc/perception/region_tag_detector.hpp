@@ -34,6 +34,10 @@ struct RegionSearchConfig {
   /// When the windows cover more than this fraction of the frame, the full frame is searched
   /// instead (0 < f <= 1).
   double max_window_fraction = 0.6;
+  /// A tag missing from its window makes the next call a full search: a tag that moved
+  /// farther than its margin between two frames (a fast servo) is found again one frame
+  /// later instead of at the next periodic full search, up to full_search_every frames later.
+  bool full_search_after_miss = false;
 
   /// @throws std::invalid_argument "RegionSearchConfig::<field> = <value>. Violated constraint: ..."
   void validate() const;
@@ -78,6 +82,7 @@ class RegionTagDetector {
   std::vector<vpRect> windows_;
   long calls_ = 0;
   bool last_full_ = false;
+  bool full_next_ = false;  // a window missed its tag (full_search_after_miss)
   unsigned width_ = 0, height_ = 0;
 };
 

@@ -43,15 +43,27 @@
 
 namespace vbc::app {
 
+/// The learned policy's skill: SkillConfig's defaults (the expert's, the pace its
+/// demonstrations were recorded at) with twice the servo's gain far from the goal
+/// (gain_at_infinity 1 -> 2, gain_at_zero 3 -> 4) and twice the straight moves' slow-down gain
+/// (move_gain 4 -> 8). The convergence tails were most of an object's 15 s; an episode under
+/// `--faults slip` had no time left for a second fall. Same tolerances and command limits.
+control::SkillConfig learned_skill_config();
+
+/// RegionSearchConfig{10} with full_search_after_miss.
+perception::RegionSearchConfig fast_servo_wrist_search();
+
 struct LearnedPolicyConfig {
-  control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
+  control::SkillConfig skill = learned_skill_config();  ///< servo and phase machine (period = 1 / rate)
   /// Families are taken from the scenario; see loop_detector_config() for the rest.
   perception::TagDetectorConfig detector = loop_detector_config();
   /// Detection in windows around the tags last seen, per camera: a full search of the scene
   /// camera every 10th look (1 s at the default scene_every), of the wrist camera every 10th
   /// tick (a third of a second).
   perception::RegionSearchConfig scene_search{10};
-  perception::RegionSearchConfig wrist_search{10};
+  /// The wrist camera's: its faster servo (learned_skill_config) moved a tag out of its window
+  /// at the start of approaches; the frame after such a miss is searched whole.
+  perception::RegionSearchConfig wrist_search = fast_servo_wrist_search();
   PhaseDeciderConfig decider;              ///< the CNN phase vote and the skill's completion
   /// Between objects the arm returns to its start posture in joint space (as the expert).
   control::JointHomingConfig home;
@@ -64,6 +76,10 @@ struct LearnedPolicyConfig {
   double fall_settle_s = 1.0;
   double search_after_s = 1.0;
   FallenSearchConfig search;
+  /// A placed object seen by the scene camera this long after it was let go [s] and lying
+  /// outside every bin (it slid off a rim, or dropped beside the bin when the grasp broke in
+  /// place) is taken again, once.
+  double place_check_s = 1.0;
 
   /// @throws std::invalid_argument "LearnedPolicyConfig::<field> = <v>. Violated constraint: ..."
   void validate() const;
@@ -91,7 +107,8 @@ class LearnedPolicy : public Policy {
   Action act(const Observation& obs) override;
 
   /// Counts over every episode so far: phase transitions decided with the CNN and by the
-  /// fallback, scene frames classified, crops run, objects given up.
+  /// fallback, scene frames classified, crops run, objects given up, tours after an approach
+  /// lost its tag, placed objects taken again from outside every bin.
   nlohmann::json stats() const;
   /// {"learned": {...}}: the counts of stats() for the current episode alone.
   nlohmann::json episode_stats() const override;
@@ -107,6 +124,7 @@ class LearnedPolicy : public Policy {
   void locate_fallen_by_change(const Observation& obs);
   bool choose_target(const Observation& obs);
   bool recover_fallen(const Observation& obs, Action* action);
+  void check_placed(const Observation& obs, std::size_t track);
   static constexpr int kCameraFrames = 10;  ///< reference-tag sightings averaged for the camera pose
 
   std::filesystem::path model_dir_;
@@ -114,8 +132,9 @@ class LearnedPolicy : public Policy {
   struct Model;
   std::unique_ptr<Model> model_;
   std::unique_ptr<Episode> ep_;
-  long scene_frames_ = 0, crops_ = 0, given_up_ = 0, cnn_ = 0, fallback_ = 0;
+  long scene_frames_ = 0, crops_ = 0, given_up_ = 0, cnn_ = 0, fallback_ = 0, looked_again_ = 0, placed_again_ = 0;
   long episode_scene_frames0_ = 0, episode_crops0_ = 0, episode_given_up0_ = 0;  // at reset()
+  long episode_looked_again0_ = 0, episode_placed_again0_ = 0;
 };
 
 }  // namespace vbc::app
