@@ -127,15 +127,15 @@ TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
   EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
 }
 
-// The learned policy under slip. Seed 7512: its pen falls in transport and the scene camera
-// does not find its tag again; the wrist camera's tour finds it, and the skill takes it again
-// from where the tour saw it. Seed 7562: the tour finds the pen fallen into its bin, the last object,
+// The learned policy under slip. Seed 7523: its can falls from the gripper and the scene camera
+// does not find its tag again; the wrist camera's tour finds it lying, and the skill takes it
+// again from where the tour saw it. Seed 7508: the pen, the last object, falls into its bin,
 // and the episode ends. The first versions of this recovery commanded zero speed on the tick
 // the tour ended, and on the tick the episode did, jumps from the tour's speeds at 30 and
 // 26 rad/s^2.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
-  for (const auto& [seed, says] : {std::pair<int, const char*>{7512, "the wrist camera found tag 3"},
-                                   std::pair<int, const char*>{7562, "tag 3 fell into its bin"}}) {
+  for (const auto& [seed, says] : {std::pair<int, const char*>{7523, "the wrist camera found tag 2, lying on its side"},
+                                   std::pair<int, const char*>{7508, "tag 3 fell into its bin"}}) {
     const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
     const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
                                std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
@@ -148,14 +148,14 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
   }
 }
 
-// Seed 8803: the box falls in transport and lies on its side, its tag toward the scene camera,
-// which takes it for upright; the approach from above loses the tag. The last versions retried
-// from the same estimate twice in 0.7 s and gave the box up. Now the wrist camera looks for it
-// around its last sighting, finds it lying, and the blind grasp places it.
+// Seed 7512: the box falls from the gripper and lies on its side; the scene camera sees its tag and
+// takes it for upright, and the approach from above loses the tag. The policy used to retry
+// from the same estimate twice within a second and give the box up. Now the wrist camera looks
+// for it around its last sighting, finds it lying, and the blind grasp places it.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   const fs::path out = dir_ / "learned_lost.json";
   const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 8803 --episodes 1 --faults slip=0.05 --json " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7512 --episodes 1 --faults slip=0.05 --json " +
                              out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 1 lost in approach, looking for it with the wrist camera"));
@@ -168,13 +168,13 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
 }
 
-// Seed 8932: the can's grasp breaks in place, above its bin's wall, and the can comes to rest
-// outside the bin; the policy had counted it placed. The scene camera sees it there a second
-// later and the policy takes it again (the episode still times out with it in the gripper).
+// Seed 7609 at slip=0.3 (a rate that makes such breaks common): the can's grasp breaks in
+// place, above its bin's wall, and the can comes to rest outside the bin; the policy had
+// counted it placed. The scene camera sees it there and the policy takes it again later.
 TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsBin) {
   const fs::path out = dir_ / "learned_placed_again.json";
   const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 8932 --episodes 1 --faults slip=0.05 --json " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7609 --episodes 1 --faults slip=0.3 --json " +
                              out.string());
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 2 came to rest outside every bin"));
