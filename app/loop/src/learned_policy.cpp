@@ -325,7 +325,9 @@ void LearnedPolicy::look(const Observation& obs) {
       }
       it->w_M_t = w_M_t;
       it->seen_tick = ep.ticks;
-      if (it->handled && it->placed_t >= 0 && obs.t - it->placed_t >= config_.place_check_s) check_placed(obs, static_cast<std::size_t>(it - ep.tracks.begin()));
+      if (it->handled && it->placed_t >= 0 && obs.t - it->placed_t >= config_.place_check_s) {
+        check_placed(obs, static_cast<std::size_t>(it - ep.tracks.begin()));
+      }
       if (it->fell) it->lying = lying_grasp(ep.classes.geometry[static_cast<std::size_t>(it->cls())], pose, w_M_s);
       seen.push_back(static_cast<std::size_t>(it - ep.tracks.begin()));
       ep.last_object_seen_t = obs.t;
