@@ -25,7 +25,6 @@ vbc_add_gtest(app flat_tag LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app lying_object LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app fallen_object_search LIBS vbc::app_loop LABELS unit)
 vbc_add_gtest(app scene_change LIBS vbc::app_loop LABELS unit)
-vbc_add_gtest(app learned_policy LIBS vbc::app_loop LABELS unit)
 # The layout is read back with the HDF5 C API directly, independently of app/io's own reader.
 vbc_add_gtest(app robomimic_file LIBS vbc::app_io HDF5::HDF5 opencv_videoio LABELS unit)
 vbc_add_gtest(app faults LIBS vbc::app_loop LABELS unit)

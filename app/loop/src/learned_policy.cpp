@@ -45,15 +45,7 @@ bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const
 
 }  // namespace
 
-control::SkillConfig learned_skill_config() {
-  control::SkillConfig c;
-  c.servo.gain_at_infinity = 2.0;
-  c.servo.gain_at_zero = 4.0;
-  c.move_gain = 8.0;
-  return c;
-}
-
-perception::RegionSearchConfig fast_servo_wrist_search() {
+perception::RegionSearchConfig wrist_search_config() {
   perception::RegionSearchConfig c{10};
   c.full_search_after_miss = true;
   return c;
@@ -244,9 +236,6 @@ nlohmann::json LearnedPolicy::report_config() const {
   return {{"learned",
            {{"scene_every_ticks", config_.scene_every},
             {"fallback_enabled", config_.decider.fallback},
-            {"skill", {{"gain_at_zero", config_.skill.servo.gain_at_zero},
-                       {"gain_at_infinity", config_.skill.servo.gain_at_infinity},
-                       {"move_gain", config_.skill.move_gain}}},
             {"full_search_every", {{"scene", config_.scene_search.full_search_every},
                                    {"wrist", config_.wrist_search.full_search_every}}}}}};
 }

@@ -43,27 +43,20 @@
 
 namespace vbc::app {
 
-/// The learned policy's skill: SkillConfig's defaults (the expert's, the pace its
-/// demonstrations were recorded at) with twice the servo's gain far from the goal
-/// (gain_at_infinity 1 -> 2, gain_at_zero 3 -> 4) and twice the straight moves' slow-down gain
-/// (move_gain 4 -> 8). The convergence tails were most of an object's 15 s; an episode under
-/// `--faults slip` had no time left for a second fall. Same tolerances and command limits.
-control::SkillConfig learned_skill_config();
-
 /// RegionSearchConfig{10} with full_search_after_miss.
-perception::RegionSearchConfig fast_servo_wrist_search();
+perception::RegionSearchConfig wrist_search_config();
 
 struct LearnedPolicyConfig {
-  control::SkillConfig skill = learned_skill_config();  ///< servo and phase machine (period = 1 / rate)
+  control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
   /// Families are taken from the scenario; see loop_detector_config() for the rest.
   perception::TagDetectorConfig detector = loop_detector_config();
   /// Detection in windows around the tags last seen, per camera: a full search of the scene
   /// camera every 10th look (1 s at the default scene_every), of the wrist camera every 10th
   /// tick (a third of a second).
   perception::RegionSearchConfig scene_search{10};
-  /// The wrist camera's: its faster servo (learned_skill_config) moved a tag out of its window
-  /// at the start of approaches; the frame after such a miss is searched whole.
-  perception::RegionSearchConfig wrist_search = fast_servo_wrist_search();
+  /// The wrist camera's: the frame after a tag went missing from its window is searched whole
+  /// (a tag that moved farther than the window's margin is found again a frame later).
+  perception::RegionSearchConfig wrist_search = wrist_search_config();
   PhaseDeciderConfig decider;              ///< the CNN phase vote and the skill's completion
   /// Between objects the arm returns to its start posture in joint space (as the expert).
   control::JointHomingConfig home;
