@@ -127,15 +127,14 @@ TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
   EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
 }
 
-// The learned policy under slip. Seed 7523: its can falls from the gripper and the scene camera
-// does not find its tag again; the wrist camera's tour finds it lying, and the skill takes it
-// again from where the tour saw it. Seed 7508: the pen, the last object, falls into its bin,
-// and the episode ends. The first versions of this recovery commanded zero speed on the tick
-// the tour ended, and on the tick the episode did, jumps from the tour's speeds at 30 and
-// 26 rad/s^2.
+// The learned policy under slip. Seed 7524: the box falls from the gripper and the scene
+// camera does not find its tag again; the wrist camera's tour finds it lying on its side, in
+// its bin, and it counts as placed. Seed 7556: the box falls into its bin in transport. The
+// first versions of this recovery commanded zero speed on the tick the tour ended, and on the
+// tick the episode did, jumps from the tour's speeds at 30 and 26 rad/s^2.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
-  for (const auto& [seed, says] : {std::pair<int, const char*>{7523, "the wrist camera found tag 2, lying on its side"},
-                                   std::pair<int, const char*>{7508, "tag 3 fell into its bin"}}) {
+  for (const auto& [seed, says] : {std::pair<int, const char*>{7524, "the wrist camera found tag 1, lying on its side"},
+                                   std::pair<int, const char*>{7556, "tag 1 fell into its bin"}}) {
     const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
     const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
                                std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
@@ -148,18 +147,18 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
   }
 }
 
-// Seed 7512: the box falls from the gripper and lies on its side; the scene camera sees its tag and
-// takes it for upright, and the approach from above loses the tag. The policy used to retry
-// from the same estimate twice within a second and give the box up. Now the wrist camera looks
-// for it around its last sighting, finds it lying, and the blind grasp places it.
+// Seed 7551: the approach to the box loses its tag. The policy used to retry from the same
+// estimate at once, and an object whose estimate was wrong had its three attempts spent within
+// a second. Now the wrist camera looks for it around its last sighting first, finds it, and
+// the skill places it.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   const fs::path out = dir_ / "learned_lost.json";
   const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7512 --episodes 1 --faults slip=0.05 --json " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7551 --episodes 1 --faults slip=0.05 --json " +
                              out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 1 lost in approach, looking for it with the wrist camera"));
-  EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 1, lying on its side"));
+  EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 1"));
   const json report = json::parse(std::ifstream(out));
   EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
   EXPECT_GE(report["learned"]["tags_lost_looked_for"].get<int>(), 1);
@@ -168,20 +167,17 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
 }
 
-// Seed 7609 at slip=0.3 (a rate that makes such breaks common): the can's grasp breaks in
-// place, above its bin's wall, and the can comes to rest outside the bin; the policy had
-// counted it placed. The scene camera sees it there and the policy takes it again later.
+// Seed 7712 at slip=0.3 (a rate that makes such breaks common): the box's grasp breaks in
+// place, above its bin's wall, and the box comes to rest beside the bin, 14 cm from its centre;
+// the policy had counted it placed. The scene camera sees it there and the policy makes it a
+// target again (it does not get to it before the time limit: two other objects come first).
 TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsBin) {
   const fs::path out = dir_ / "learned_placed_again.json";
   const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7609 --episodes 1 --faults slip=0.3 --json " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7712 --episodes 1 --faults slip=0.3 --json " +
                              out.string());
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("tag 2 came to rest outside every bin"));
-  const std::string chosen = "target tag 2 as 'cylinder'";
-  const std::size_t first = r.output.find(chosen);
-  ASSERT_NE(first, std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(chosen, first + 1), std::string::npos) << "the can was not chosen a second time";
+  EXPECT_THAT(r.output, HasSubstr("tag 1 came to rest outside every bin"));
   const json report = json::parse(std::ifstream(out));
   EXPECT_EQ(report["learned"]["placed_taken_again"].get<int>(), 1);
   EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);

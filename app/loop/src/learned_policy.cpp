@@ -43,6 +43,14 @@ bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const
   return std::fabs(k_M_o[0][3]) < 0.5 * b.inner_size[0] && std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1];
 }
 
+// Clearly off the bin: its centre beyond the bin's outer wall by 1 cm. A sighting of an object
+// inside, half hidden by a wall or the gripper, can be off by a few millimetres across it.
+bool off_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o) {
+  const vpHomogeneousMatrix k_M_o = w_M_k.inverse() * w_M_o;
+  const double margin = b.wall_thickness + 0.01;
+  return std::fabs(k_M_o[0][3]) > 0.5 * b.inner_size[0] + margin || std::fabs(k_M_o[1][3]) > 0.5 * b.inner_size[1] + margin;
+}
+
 }  // namespace
 
 perception::RegionSearchConfig wrist_search_config() {
@@ -461,17 +469,18 @@ vpHomogeneousMatrix LearnedPolicy::bin_pose(std::size_t b) const {
   return ep_->w_M_bin_tag[b] ? *ep_->w_M_bin_tag[b] * sim::bin_M_tag(bin).inverse() : bin.w_M_k;
 }
 
-// A placed object seen again, place_check_s after it was let go: where it came to rest is in
-// a bin, or it is a target again (once: an object that will not stay in a bin is not chased).
+// A placed object seen again, place_check_s after it was let go: clearly off every bin, it is a
+// target again (once: an object that will not stay in a bin is not chased). One on a rim is
+// left: a sighting of one inside a bin is not that precise.
 void LearnedPolicy::check_placed(const Observation& obs, std::size_t track) {
   Episode& ep = *ep_;
   Track* t = &ep.tracks[track];
   const sim::SimConfig& cell = ep.scenario->sim;
   const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[static_cast<std::size_t>(t->cls())], t->w_M_t);
-  bool in_a_bin = false;
-  for (std::size_t b = 0; b < cell.bins.size(); ++b) in_a_bin |= inside_bin(cell.bins[b], bin_pose(b), w_M_o);
+  bool off_every_bin = true;
+  for (std::size_t b = 0; b < cell.bins.size(); ++b) off_every_bin &= off_bin(cell.bins[b], bin_pose(b), w_M_o);
   t->placed_t = -1;
-  if (in_a_bin || t->placed_again) return;
+  if (!off_every_bin || t->placed_again) return;
   t->handled = false;
   t->placed_again = true;
   t->fell = true;  // let go above a bin, it may lie on its side
@@ -600,16 +609,12 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     if (!fall.lost) ep.decider->start_object();  // a slip is not a failed attempt; a lost tag is
     ep.last.reset();
     ep.tcp_M_tag.reset();
-    // Found by the tour, the wrist camera looks at it from 0.28 m: the approach starts there.
-    // Otherwise the arm is at home or on its way (the scene camera saw it), or the tour ended
-    // wherever its last viewpoint was.
-    const bool toured_to_it = found && ep.search && ep.search->active();
     if (ep.search) ep.search->stop();
     ep.fall.reset();
-    if (!toured_to_it) ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    ep.homing->start(command_in_force(ep.sent, arm.qdot()));
     spdlog::debug("learned: t {:.2f} s, tag {} taken again{}", obs.t, t.tag.id,
                   found ? (t.lying ? ", lying on its side: blind" : "") : ", not seen again");
-    return true;  // the skill (or homing) from this tick on
+    return true;  // homing from this tick on
   }
   action->gripper = config_.skill.gripper_open;
   action->phase = std::string(control::phase_name(Phase::kApproach));

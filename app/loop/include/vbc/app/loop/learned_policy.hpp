@@ -69,9 +69,9 @@ struct LearnedPolicyConfig {
   double fall_settle_s = 1.0;
   double search_after_s = 1.0;
   FallenSearchConfig search;
-  /// A placed object seen by the scene camera this long after it was let go [s] and lying
-  /// outside every bin (it slid off a rim, or dropped beside the bin when the grasp broke in
-  /// place) is taken again, once.
+  /// A placed object seen by the scene camera this long after it was let go [s] with its
+  /// centre 1 cm beyond every bin's outer wall (it dropped beside the bin when the grasp broke
+  /// in place) is taken again, once.
   double place_check_s = 1.0;
 
   /// @throws std::invalid_argument "LearnedPolicyConfig::<field> = <v>. Violated constraint: ..."
