@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -38,17 +37,18 @@ vpHomogeneousMatrix object_from_tag(const sim::ObjectConfig& o, const vpHomogene
   return w_M_t * sim::object_M_tag(o).inverse();
 }
 
-bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o) {
+// Whether the object's centre lies within the bin's inner walls, widened by `margin` [m].
+bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o,
+                double margin = 0) {
   const vpHomogeneousMatrix k_M_o = w_M_k.inverse() * w_M_o;
-  return std::fabs(k_M_o[0][3]) < 0.5 * b.inner_size[0] && std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1];
+  return std::fabs(k_M_o[0][3]) < 0.5 * b.inner_size[0] + margin &&
+         std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1] + margin;
 }
 
 // Clearly off the bin: its centre beyond the bin's outer wall by 1 cm. A sighting of an object
 // inside, half hidden by a wall or the gripper, can be off by a few millimetres across it.
 bool off_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o) {
-  const vpHomogeneousMatrix k_M_o = w_M_k.inverse() * w_M_o;
-  const double margin = b.wall_thickness + 0.01;
-  return std::fabs(k_M_o[0][3]) > 0.5 * b.inner_size[0] + margin || std::fabs(k_M_o[1][3]) > 0.5 * b.inner_size[1] + margin;
+  return !inside_bin(b, w_M_k, w_M_o, b.wall_thickness + 0.01);
 }
 
 }  // namespace
@@ -93,8 +93,8 @@ struct Track {
   std::vector<double> votes;  // per model class
   int class_frames = 0;
   bool handled = false;
-  // When it was let go in its bin (-1: not placed, or its place confirmed): a later sighting
-  // outside every bin (it slid off, or fell onto a rim) makes it a target again, once.
+  // When it was let go in its bin (-1: not placed, or its place checked): a later sighting
+  // clearly off every bin (check_placed) makes it a target again, once.
   double placed_t = -1;
   bool placed_again = false;
   bool fell = false;                // it fell from the gripper, and may lie on its side
@@ -561,7 +561,8 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   const double period = 1.0 / ep.scenario->control_rate;
   Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
   Episode::Fall& fall = *ep.fall;
-  bool found = t.seen_tick >= fall.settled_tick;
+  // A lost tag is only looked for by the tour: the scene camera's sighting is what failed.
+  bool found = !fall.lost && t.seen_tick >= fall.settled_tick;
   if (!found && ep.search && ep.search->active()) {
     const auto wrist = static_cast<std::size_t>(ep.wrist);
     std::vector<perception::TagDetection> tags;
@@ -624,7 +625,9 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   }
   const auto qdot = ep.homing->active() ? ep.homing->tick(arm.q(), period) : std::nullopt;
   action->qdot = qdot ? *qdot : braking_stop(ep.sent, arm.dof(), config_.skill.servo.max_joint_acceleration, period);
-  if (!qdot && fall.looked_at_rest && obs.t - fall.t >= config_.fall_settle_s + config_.search_after_s) {
+  // A lost tag has nothing to settle: the tour starts at once.
+  const bool settled = fall.looked_at_rest && obs.t - fall.t >= config_.fall_settle_s + config_.search_after_s;
+  if (!qdot && (fall.lost || settled)) {
     // Not seen at rest from a clear view: the wrist camera looks around where the scene
     // changed, else where it fell.
     if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, arm.e_M_c(), config_.search);
@@ -694,9 +697,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
         lost.lost = true;
         lost.b_point = (ep.scenario->sim.arm.w_M_b.inverse() * vpHomogeneousMatrix(w_t[0], w_t[1], 0, 0, 0, 0))
                            .getTranslationVector();
-        lost.t = obs.t - config_.fall_settle_s - config_.search_after_s;  // nothing to settle: tour now
-        lost.settled_tick = std::numeric_limits<long>::max();  // only the tour's sightings count
-        lost.looked_at_rest = true;
+        lost.t = obs.t;
         ep.fall = lost;
         ++looked_again_;
         spdlog::debug("learned: t {:.2f} s, tag {} lost in {}, looking for it with the wrist camera", obs.t,
