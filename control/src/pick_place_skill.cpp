@@ -62,7 +62,7 @@ PickPlaceSkill::PickPlaceSkill(const SkillConfig& config, const vpCameraParamete
       e_M_c_(e_M_c),
       e_M_g_(e_M_g),
       g_M_c_(e_M_g.inverse() * e_M_c),
-      servo_(config.servo, cam, e_M_c),
+      servo_(object_servo_config(config), cam, e_M_c),
       bin_servo_(bin_servo_config(config), cam, e_M_c) {
   if (!finite(e_M_g) || !e_M_g.isAnHomogeneousMatrix(1e-6)) {
     throw std::invalid_argument("PickPlaceSkill: e_M_g is not a finite rigid transformation");
@@ -95,6 +95,14 @@ void PickPlaceSkill::set_task(const SkillTask& task) {
   phase_.reset();
   b_M_target_seen_.reset();
   b_M_bin_seen_.reset();
+}
+
+ServoConfig PickPlaceSkill::object_servo_config(const SkillConfig& config) {
+  ServoConfig c = config.servo;
+  c.gain_at_zero *= config.approach_gain_scale;
+  c.gain_at_infinity *= config.approach_gain_scale;
+  c.gain_slope_at_zero *= config.approach_gain_scale;
+  return c;
 }
 
 ServoConfig PickPlaceSkill::bin_servo_config(const SkillConfig& config) {

@@ -20,6 +20,8 @@ void require(bool ok, const std::string& field, double value, const std::string&
 void validate(const SkillConfig& c) {
   validate(c.servo);
   require(c.bin_tag_size >= 0, "bin_tag_size", c.bin_tag_size, "bin_tag_size >= 0");
+  require(c.approach_gain_scale > 0, "approach_gain_scale", c.approach_gain_scale,
+          "approach_gain_scale > 0");
   require(std::isfinite(c.approach_height), "approach_height", c.approach_height, "finite");
   require(c.pre_grasp_height < c.approach_height, "pre_grasp_height", c.pre_grasp_height,
           "pre_grasp_height < approach_height");

@@ -129,4 +129,38 @@ TEST(LyingGrasp, UprightObjectsAreNotLying) {
   EXPECT_FALSE(app::lying_grasp(ball, seen(side_tag(vpTranslationVector(0.4, 0.1, 0.02), 0.0)), w_M_c()).has_value());
 }
 
+// unseen_grasp: a fallen object whose tag faces the table, taken where the scene changed. The
+// expectations are the resting heights of each shape on the side its tag leaves free.
+TEST(UnseenGrasp, ACanStandsOnItsEndAndIsGraspedAtHalfItsHeight) {
+  const auto g = app::unseen_grasp(can(), vpTranslationVector(0.3, -0.2, 0.0), 0.7);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->w_M_top[0][3], 0.3, 1e-12);
+  EXPECT_NEAR(g->w_M_top[1][3], -0.2, 1e-12);
+  EXPECT_NEAR(g->w_M_top[2][3], 0.07, 1e-12);  // its top, its height above the table
+  EXPECT_NEAR(g->w_M_top[2][2], 1.0, 1e-12);   // z up
+  EXPECT_NEAR(std::atan2(g->w_M_top[1][0], g->w_M_top[0][0]), 0.7, 1e-12);  // the pads along the yaw given
+  const control::SkillTask task = app::lying_pick_place_task(*g, sim::BinConfig{}, vpHomogeneousMatrix());
+  EXPECT_TRUE(task.blind);
+  EXPECT_NEAR(task.grasp_height, -0.035, 1e-12);  // the pads around its middle
+  EXPECT_NEAR(g->half_extents[0], 0.025, 1e-12);
+  EXPECT_NEAR(g->half_extents[2], 0.035, 1e-12);
+}
+
+TEST(UnseenGrasp, ABoxLiesOnALargerSideAndAPenIsNotGraspedBlind) {
+  sim::ObjectConfig flat = cube();
+  flat.size = {0.06, 0.04, 0.02};
+  const auto g = app::unseen_grasp(flat, vpTranslationVector(0.35, 0.1, 0.0), -1.0);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->w_M_top[2][3], 0.02, 1e-12);  // on its 6 x 4 cm side
+  EXPECT_NEAR(g->top_above_centre, 0.01, 1e-12);
+  // Its yaw is unknown: the held object may stick out its largest half size either way.
+  EXPECT_NEAR(g->half_extents[0], 0.03, 1e-12);
+  EXPECT_NEAR(g->half_extents[1], 0.03, 1e-12);
+  const auto c = app::unseen_grasp(cube(), vpTranslationVector(0.35, 0.1, 0.0), 0.0);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR(c->w_M_top[2][3], 0.04, 1e-12);
+  // A pen lies along an axis the pads must close across, which nothing has measured.
+  EXPECT_FALSE(app::unseen_grasp(pen(), vpTranslationVector(0.35, 0.1, 0.0), 0.0).has_value());
+}
+
 }  // namespace

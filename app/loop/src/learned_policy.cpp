@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -219,6 +220,7 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   episode_given_up0_ = given_up_;
   episode_looked_again0_ = looked_again_;
   episode_placed_again0_ = placed_again_;
+  episode_blind_at_change0_ = blind_at_change_;
 }
 
 nlohmann::json LearnedPolicy::episode_stats() const {
@@ -237,7 +239,8 @@ nlohmann::json LearnedPolicy::episode_stats() const {
             {"crops", crops_ - episode_crops0_},
             {"objects_given_up", given_up_ - episode_given_up0_},
             {"tags_lost_looked_for", looked_again_ - episode_looked_again0_},
-            {"placed_taken_again", placed_again_ - episode_placed_again0_}}}};
+            {"placed_taken_again", placed_again_ - episode_placed_again0_},
+            {"blind_where_scene_changed", blind_at_change_ - episode_blind_at_change0_}}}};
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
@@ -260,6 +263,7 @@ nlohmann::json LearnedPolicy::stats() const {
           {"objects_given_up", given_up_},
           {"tags_lost_looked_for", looked_again_},
           {"placed_taken_again", placed_again_},
+          {"blind_where_scene_changed", blind_at_change_},
           {"scene_every_ticks", config_.scene_every}};
 }
 
@@ -601,6 +605,16 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     action->phase = std::string(control::phase_name(Phase::kRetreat));
     return false;
   }
+  if (tour_over && !found && fall.changed_at && !t.lying) {
+    // No camera reads its tag: most likely it faces the table. Grasped blind where the scene
+    // changed, the pads closing along the line from the arm's base (a yaw the arm reaches
+    // without turning its wrist far); a retry after a failed grasp takes it there again.
+    const vpTranslationVector w_p = (ep.scenario->sim.arm.w_M_b * vpHomogeneousMatrix(*fall.changed_at, vpRotationMatrix()))
+                                        .getTranslationVector();
+    const vpTranslationVector w_base = ep.scenario->sim.arm.w_M_b.getTranslationVector();
+    t.lying = unseen_grasp(ep.classes.geometry[c], w_p, std::atan2(w_p[1] - w_base[1], w_p[0] - w_base[0]));
+    if (t.lying) ++blind_at_change_;
+  }
   if (found || tour_over) {
     ep.target_lying = t.lying;
     ep.driver->start(t.tag, bin.tag,
@@ -614,7 +628,9 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     ep.fall.reset();
     ep.homing->start(command_in_force(ep.sent, arm.qdot()));
     spdlog::debug("learned: t {:.2f} s, tag {} taken again{}", obs.t, t.tag.id,
-                  found ? (t.lying ? ", lying on its side: blind" : "") : ", not seen again");
+                  found    ? (t.lying ? ", lying on its side: blind" : "")
+                  : t.lying ? ", not seen again: blind where the scene changed"
+                            : ", not seen again");
     return true;  // homing from this tick on
   }
   action->gripper = config_.skill.gripper_open;

@@ -44,6 +44,30 @@ std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const per
   return g;
 }
 
+std::optional<LyingGrasp> unseen_grasp(const sim::ObjectConfig& object, const vpTranslationVector& w_point,
+                                       double yaw) {
+  if (object.shape == sim::ObjectShape::kPen) return std::nullopt;
+  const std::array<double, 3> e = sim::half_extents(object);
+  LyingGrasp g;
+  switch (object.shape) {
+    case sim::ObjectShape::kBox:
+      // On a larger side: its smallest size is the height; either of the others may be across.
+      g.top_above_centre = std::min({e[0], e[1], e[2]});
+      g.half_extents = {std::max({e[0], e[1], e[2]}), std::max({e[0], e[1], e[2]}), g.top_above_centre};
+      break;
+    case sim::ObjectShape::kCylinder:
+      g.top_above_centre = e[2];  // on its end
+      g.half_extents = {e[0], e[1], e[2]};
+      break;
+    default:  // a sphere
+      g.top_above_centre = e[0];
+      g.half_extents = e;
+      break;
+  }
+  g.w_M_top = vpHomogeneousMatrix(w_point[0], w_point[1], 2 * g.top_above_centre, 0, 0, yaw);
+  return g;
+}
+
 control::SkillTask lying_pick_place_task(const LyingGrasp& grasp, const sim::BinConfig& bin,
                                          const vpHomogeneousMatrix& k_M_slot) {
   control::SkillTask task;

@@ -186,6 +186,7 @@ class PickPlaceSkill {
   SkillCommand tick_impl(const SkillObservation& obs, Phase phase);
   void servo_phase(const SkillObservation& obs, VisualServo& servo, const TagView& tag,
                    SkillCommand& out);
+  static ServoConfig object_servo_config(const SkillConfig& config);
   static ServoConfig bin_servo_config(const SkillConfig& config);
   void move_phase(const SkillObservation& obs, SkillCommand& out);
   bool valid_arm_input(const SkillObservation& obs) const;

@@ -29,6 +29,10 @@ struct SkillConfig {
   ServoConfig servo = mean_interaction_servo();
   /// Edge of the bin tags' black square [m]; 0 = the same as servo.tag_size.
   double bin_tag_size = 0.0;
+  /// The servo on the object's tag (approach, pre-grasp) runs at servo's gains times this;
+  /// transport's servo on the bin tag and the straight moves keep theirs. Nothing is held
+  /// while it runs, so it may be faster than the phases that carry the object.
+  double approach_gain_scale = 1.0;
 
   /// TCP height above the object's tag at the end of approach, pre-grasp and grasp [m]. The
   /// grasp height is usually negative: the tag is on top of the object, the pads close

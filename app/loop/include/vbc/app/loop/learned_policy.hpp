@@ -128,6 +128,7 @@ class LearnedPolicy : public Policy {
   long scene_frames_ = 0, crops_ = 0, given_up_ = 0, cnn_ = 0, fallback_ = 0, looked_again_ = 0, placed_again_ = 0;
   long episode_scene_frames0_ = 0, episode_crops0_ = 0, episode_given_up0_ = 0;  // at reset()
   long episode_looked_again0_ = 0, episode_placed_again0_ = 0;
+  long blind_at_change_ = 0, episode_blind_at_change0_ = 0;  // unread fallen objects grasped where the scene changed
 };
 
 }  // namespace vbc::app

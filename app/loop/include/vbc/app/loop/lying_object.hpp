@@ -14,6 +14,7 @@
 #include <optional>
 
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpTranslationVector.h>
 
 #include "vbc/control/pick_place_skill.hpp"
 #include "vbc/perception/tag_pose.hpp"
@@ -40,6 +41,15 @@ struct LyingGrasp {
 /// sphere, which has no other side to lie on).
 std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const perception::TagPose& pose,
                                       const vpHomogeneousMatrix& w_M_c);
+
+/// The grasp of a fallen object no camera read the tag of, at `w_point` on the table (world)
+/// where the scene changed (scene_change.hpp), the pads closing along `yaw` [rad] about the
+/// world z. Its tag most likely faces the table: a can stands on its end, a box lies on one of
+/// its larger sides, a sphere rests anyhow; any yaw grasps them where their sizes across fit
+/// between the open pads (a cube, sort3's can). std::nullopt for a pen: it lies along an axis the pads must
+/// close across, and a change in the scene camera's view does not tell it.
+std::optional<LyingGrasp> unseen_grasp(const sim::ObjectConfig& object, const vpTranslationVector& w_point,
+                                       double yaw);
 
 /// pick_place_task() for a lying object: blind, the pads around its centre across
 /// LyingGrasp's x, set down 1 cm above the bin floor on the side it lies on.
