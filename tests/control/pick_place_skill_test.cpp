@@ -136,6 +136,7 @@ Cell standard_cell() {
 
 struct Episode {
   std::vector<Phase> done;  // phases completed, in order
+  std::vector<int> done_at; // the tick each was completed at
   bool failed = false;
   SkillCommand last;
   int ticks = 0;
@@ -161,6 +162,7 @@ Episode run_episode(PickPlaceSkill& skill, Cell& cell, int max_ticks = 5000) {
     }
     if (cmd.status == SkillStatus::kPhaseDone) {
       ep.done.push_back(phase);
+      ep.done_at.push_back(ep.ticks);
       const auto next = next_phase(phase);
       if (!next) break;
       phase = *next;
@@ -569,6 +571,31 @@ TEST(PickPlaceSkill, DesiredPosePutsTheTcpAboveTheTag) {
   EXPECT_NEAR(t_M_g[2][2], -1, 1e-12);  // approach axis into the tag
 }
 
+// approach_gain_scale speeds up the servo on the object's tag alone: approach and pre-grasp
+// end sooner, within the same limits (run_episode checks every command), and the bin servo of
+// transport keeps the configured gains.
+TEST(PickPlaceSkill, ApproachGainScaleSpeedsUpTheObjectServoAlone) {
+  SkillConfig fast_config = test_config();
+  fast_config.approach_gain_scale = 2.0;
+  PickPlaceSkill usual(test_config(), test_camera(), kEMc, kEMg);
+  PickPlaceSkill fast(fast_config, test_camera(), kEMc, kEMg);
+  EXPECT_DOUBLE_EQ(fast.servo().config().gain_at_zero, 2 * test_config().servo.gain_at_zero);
+  EXPECT_DOUBLE_EQ(fast.servo().config().gain_at_infinity, 2 * test_config().servo.gain_at_infinity);
+  EXPECT_DOUBLE_EQ(fast.servo().config().gain_slope_at_zero, 2 * test_config().servo.gain_slope_at_zero);
+  EXPECT_DOUBLE_EQ(fast.bin_servo().config().gain_at_zero, test_config().servo.gain_at_zero);
+  EXPECT_DOUBLE_EQ(fast.bin_servo().config().gain_at_infinity, test_config().servo.gain_at_infinity);
+  Cell a = standard_cell(), b = standard_cell();
+  const Episode slow_ep = run_episode(usual, a);
+  const Episode fast_ep = run_episode(fast, b);
+  ASSERT_FALSE(slow_ep.failed);
+  ASSERT_FALSE(fast_ep.failed) << phase_name(fast_ep.last.phase) << " " << failure_name(fast_ep.last.failure);
+  ASSERT_EQ(fast_ep.done.size(), kPhaseCount);
+  const auto pre_grasp = static_cast<std::size_t>(Phase::kPreGrasp);
+  EXPECT_LT(fast_ep.done_at[pre_grasp], 0.8 * slow_ep.done_at[pre_grasp]);
+  const double dx = b.w_M_o[0][3] - b.w_M_k[0][3], dy = b.w_M_o[1][3] - b.w_M_k[1][3];
+  EXPECT_LT(std::hypot(dx, dy), 0.01);  // placed as well
+}
+
 TEST(SkillConfig, ViolationsNameTheField) {
   EXPECT_NO_THROW(validate(SkillConfig{}));
   SkillConfig c;
@@ -585,6 +612,11 @@ TEST(SkillConfig, ViolationsNameTheField) {
   c.servo.period = -1;
   EXPECT_THAT([&] { validate(c); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ServoConfig::period = -1")));
+  c = SkillConfig{};
+  c.approach_gain_scale = 0;
+  EXPECT_THAT([&] { validate(c); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "SkillConfig::approach_gain_scale = 0. Violated constraint: approach_gain_scale > 0")));
   c = SkillConfig{};
   c.max_lost_frames = 0;
   EXPECT_THROW(PickPlaceSkill(c, test_camera(), kEMc, kEMg), std::invalid_argument);
