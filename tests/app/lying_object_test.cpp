@@ -163,4 +163,29 @@ TEST(UnseenGrasp, ABoxLiesOnALargerSideAndAPenIsNotGraspedBlind) {
   EXPECT_FALSE(app::unseen_grasp(pen(), vpTranslationVector(0.35, 0.1, 0.0), 0.0).has_value());
 }
 
+// unseen_grasp_yaw: beside a bin's wall the pads close along it; elsewhere along the line from
+// the arm's base. The bin: 16 cm inside, 8 mm walls, centred at (0.12, -0.38), turned by 0.3.
+TEST(UnseenGraspYaw, BesideABinWallThePadsCloseAlongItElseAlongTheLineFromTheBase) {
+  sim::BinConfig bin;
+  bin.inner_size = {0.16, 0.16};
+  bin.wall_thickness = 0.008;
+  const double bin_yaw = 0.3;
+  const vpHomogeneousMatrix w_M_k(0.12, -0.38, 0.0, 0, 0, bin_yaw);
+  const vpTranslationVector base(0, 0, 0);
+  auto near = [&](double along_x, double along_y) {
+    return (w_M_k * vpHomogeneousMatrix(along_x, along_y, 0, 0, 0, 0)).getTranslationVector();
+  };
+  // 2 cm outside the wall at the bin's +x: that wall runs along the bin's y.
+  const double beside_x = app::unseen_grasp_yaw(near(0.088 + 0.02, 0.03), base, {bin}, {w_M_k});
+  EXPECT_NEAR(std::remainder(beside_x - (bin_yaw + M_PI / 2), M_PI), 0.0, 1e-9);
+  // Leaning on the wall at the bin's -y (its centre above the wall): along the bin's x.
+  const double on_y = app::unseen_grasp_yaw(near(-0.02, -0.085), base, {bin}, {w_M_k});
+  EXPECT_NEAR(std::remainder(on_y - bin_yaw, M_PI), 0.0, 1e-9);
+  // 8 cm from every wall, and beyond a wall's end: the line from the base.
+  const vpTranslationVector free_point = near(0.088 + 0.08, 0.0);
+  EXPECT_NEAR(app::unseen_grasp_yaw(free_point, base, {bin}, {w_M_k}), std::atan2(free_point[1], free_point[0]), 1e-9);
+  const vpTranslationVector past_end = near(0.088 + 0.02, 0.088 + 0.03);
+  EXPECT_NEAR(app::unseen_grasp_yaw(past_end, base, {bin}, {w_M_k}), std::atan2(past_end[1], past_end[0]), 1e-9);
+}
+
 }  // namespace

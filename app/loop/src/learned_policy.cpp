@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -145,6 +144,7 @@ struct LearnedPolicy::Episode {
   cv::Mat scene_at_start;  // the scene camera's first frame
   std::unique_ptr<FallenObjectSearch> search;
   std::optional<LyingGrasp> target_lying;  // the skill grasps the target blind, lying
+  bool stop_before_skill = false;           // a tour found the target: brake, then the skill
   std::vector<int> started_in_bin;
   int target = -1;
   std::optional<control::SkillCommand> last;
@@ -221,6 +221,7 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   episode_looked_again0_ = looked_again_;
   episode_placed_again0_ = placed_again_;
   episode_blind_at_change0_ = blind_at_change_;
+  episode_unseen_in_bin0_ = unseen_in_bin_;
 }
 
 nlohmann::json LearnedPolicy::episode_stats() const {
@@ -240,7 +241,8 @@ nlohmann::json LearnedPolicy::episode_stats() const {
             {"objects_given_up", given_up_ - episode_given_up0_},
             {"tags_lost_looked_for", looked_again_ - episode_looked_again0_},
             {"placed_taken_again", placed_again_ - episode_placed_again0_},
-            {"blind_where_scene_changed", blind_at_change_ - episode_blind_at_change0_}}}};
+            {"blind_where_scene_changed", blind_at_change_ - episode_blind_at_change0_},
+            {"unseen_fell_into_bin", unseen_in_bin_ - episode_unseen_in_bin0_}}}};
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
@@ -264,6 +266,7 @@ nlohmann::json LearnedPolicy::stats() const {
           {"tags_lost_looked_for", looked_again_},
           {"placed_taken_again", placed_again_},
           {"blind_where_scene_changed", blind_at_change_},
+          {"unseen_fell_into_bin", unseen_in_bin_},
           {"scene_every_ticks", config_.scene_every}};
 }
 
@@ -590,9 +593,29 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   const auto b = static_cast<std::size_t>(ep.classes.bin[c]);
   const sim::BinConfig& bin = ep.scenario->sim.bins[b];
   const vpHomogeneousMatrix w_M_o = object_from_tag(ep.classes.geometry[c], t.w_M_t);
-  if (found && inside_bin(bin, bin_pose(b), w_M_o) && w_M_o[2][3] < sim::half_height(ep.classes.geometry[c]) + 0.02) {
+  if (tour_over && !found && fall.changed_at && !t.lying) {
+    // No camera reads its tag: most likely it faces the table. Grasped blind where the scene
+    // changed; a retry after a failed grasp takes it there again.
+    const vpHomogeneousMatrix& w_M_b = ep.scenario->sim.arm.w_M_b;
+    const vpTranslationVector w_p = (w_M_b * vpHomogeneousMatrix(*fall.changed_at, vpRotationMatrix())).getTranslationVector();
+    std::vector<vpHomogeneousMatrix> w_M_bins;
+    for (std::size_t k = 0; k < ep.scenario->sim.bins.size(); ++k) w_M_bins.push_back(bin_pose(k));
+    t.lying = unseen_grasp(ep.classes.geometry[c], w_p,
+                           unseen_grasp_yaw(w_p, w_M_b.getTranslationVector(), ep.scenario->sim.bins, w_M_bins));
+    if (t.lying) ++blind_at_change_;
+  }
+  // Dropped above its bin, and nothing changed outside the bins nor did any camera read its tag:
+  // it lies in the bin, its tag hidden by the walls or turned away.
+  const bool unseen_in_bin =
+      tour_over && !found && !fall.lost && !fall.changed_at &&
+      inside_bin(bin, bin_pose(b), ep.scenario->sim.arm.w_M_b * vpHomogeneousMatrix(fall.b_point, vpRotationMatrix()));
+  const bool seen_in_bin =
+      found && inside_bin(bin, bin_pose(b), w_M_o) && w_M_o[2][3] < sim::half_height(ep.classes.geometry[c]) + 0.02;
+  if (seen_in_bin || unseen_in_bin) {
     // It fell into its bin (in transport, above it), down to its floor, not onto a rim: placed.
-    spdlog::debug("learned: t {:.2f} s, tag {} fell into its bin", obs.t, t.tag.id);
+    spdlog::debug("learned: t {:.2f} s, tag {} fell into its bin{}", obs.t, t.tag.id,
+                  unseen_in_bin ? ": dropped above it, not seen outside" : "");
+    if (unseen_in_bin) ++unseen_in_bin_;
     t.handled = true;
     t.placed_t = obs.t;
     ep.target = -1;
@@ -605,17 +628,10 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     action->phase = std::string(control::phase_name(Phase::kRetreat));
     return false;
   }
-  if (tour_over && !found && fall.changed_at && !t.lying) {
-    // No camera reads its tag: most likely it faces the table. Grasped blind where the scene
-    // changed, the pads closing along the line from the arm's base (a yaw the arm reaches
-    // without turning its wrist far); a retry after a failed grasp takes it there again.
-    const vpTranslationVector w_p = (ep.scenario->sim.arm.w_M_b * vpHomogeneousMatrix(*fall.changed_at, vpRotationMatrix()))
-                                        .getTranslationVector();
-    const vpTranslationVector w_base = ep.scenario->sim.arm.w_M_b.getTranslationVector();
-    t.lying = unseen_grasp(ep.classes.geometry[c], w_p, std::atan2(w_p[1] - w_base[1], w_p[0] - w_base[0]));
-    if (t.lying) ++blind_at_change_;
-  }
   if (found || tour_over) {
+    // Found by the tour, the wrist camera looks at it from close by: the skill starts there,
+    // from rest. Otherwise the arm is at home or on its way, or wherever the tour ended.
+    const bool toured_to_it = found && ep.search && ep.search->active();
     ep.target_lying = t.lying;
     ep.driver->start(t.tag, bin.tag,
                      t.lying ? lying_pick_place_task(*t.lying, bin, ep.k_M_slot)
@@ -626,12 +642,16 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     ep.tcp_M_tag.reset();
     if (ep.search) ep.search->stop();
     ep.fall.reset();
-    ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    if (toured_to_it) {
+      ep.stop_before_skill = true;
+    } else {
+      ep.homing->start(command_in_force(ep.sent, arm.qdot()));
+    }
     spdlog::debug("learned: t {:.2f} s, tag {} taken again{}", obs.t, t.tag.id,
                   found    ? (t.lying ? ", lying on its side: blind" : "")
                   : t.lying ? ", not seen again: blind where the scene changed"
                             : ", not seen again");
-    return true;  // homing from this tick on
+    return true;  // homing, or stopping, from this tick on
   }
   action->gripper = config_.skill.gripper_open;
   action->phase = std::string(control::phase_name(Phase::kApproach));
@@ -647,7 +667,8 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     // Not seen at rest from a clear view: the wrist camera looks around where the scene
     // changed, else where it fell.
     if (!ep.search) ep.search = std::make_unique<FallenObjectSearch>(config_.skill, arm.e_M_c(), config_.search);
-    ep.search->start(fall.changed_at ? *fall.changed_at : fall.b_point, arm, command_in_force(ep.sent, arm.qdot()));
+    // The tour's first command comes next tick, after this one's stop.
+    ep.search->start(fall.changed_at ? *fall.changed_at : fall.b_point, arm, action->qdot);
     fall.searched = true;
     spdlog::debug("learned: t {:.2f} s, looking for tag {} with the wrist camera {}", obs.t, t.tag.id,
                   fall.changed_at ? "where the scene changed" : fall.lost ? "where it was last seen" : "where it fell");
@@ -756,6 +777,16 @@ Action LearnedPolicy::decide(const Observation& obs) {
         action.phase = std::string(control::phase_name(Phase::kApproach));
         return action;
       }
+    }
+    if (ep.stop_before_skill) {
+      // The tour's command is its own controller's: the skill's servo starts from rest, so that
+      // its first command (joint-limit clamp included) is within the acceleration limit.
+      if (rest.frobeniusNorm() > 0) {
+        action.qdot = rest;
+        action.phase = std::string(control::phase_name(Phase::kApproach));
+        return action;
+      }
+      ep.stop_before_skill = false;
     }
 
     const Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];

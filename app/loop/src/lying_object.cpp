@@ -68,6 +68,31 @@ std::optional<LyingGrasp> unseen_grasp(const sim::ObjectConfig& object, const vp
   return g;
 }
 
+double unseen_grasp_yaw(const vpTranslationVector& w_point, const vpTranslationVector& w_base,
+                        const std::vector<sim::BinConfig>& bins, const std::vector<vpHomogeneousMatrix>& w_M_bins,
+                        double near_wall) {
+  double best = near_wall;
+  std::optional<double> along_wall;
+  for (std::size_t i = 0; i < bins.size() && i < w_M_bins.size(); ++i) {
+    const vpHomogeneousMatrix k_M_p = w_M_bins[i].inverse() * vpHomogeneousMatrix(w_point, vpRotationMatrix());
+    const double bin_yaw = std::atan2(w_M_bins[i][1][0], w_M_bins[i][0][0]);
+    for (int axis = 0; axis < 2; ++axis) {
+      const double outer = 0.5 * bins[i].inner_size[static_cast<std::size_t>(axis)] + bins[i].wall_thickness;
+      const double across = std::fabs(k_M_p[static_cast<unsigned>(axis)][3]);  // toward the walls normal to `axis`
+      const double along = std::fabs(k_M_p[static_cast<unsigned>(1 - axis)][3]);
+      if (along > outer) continue;  // beyond the wall's ends
+      const double gap = across - outer;  // from the wall's outer face, outward
+      if (gap > -bins[i].wall_thickness && gap < best) {
+        best = gap;
+        // The wall runs along the bin's other axis: the pads close along it.
+        along_wall = bin_yaw + (axis == 0 ? M_PI / 2 : 0.0);
+      }
+    }
+  }
+  if (along_wall) return *along_wall;
+  return std::atan2(w_point[1] - w_base[1], w_point[0] - w_base[0]);
+}
+
 control::SkillTask lying_pick_place_task(const LyingGrasp& grasp, const sim::BinConfig& bin,
                                          const vpHomogeneousMatrix& k_M_slot) {
   control::SkillTask task;

@@ -129,6 +129,7 @@ class LearnedPolicy : public Policy {
   long episode_scene_frames0_ = 0, episode_crops0_ = 0, episode_given_up0_ = 0;  // at reset()
   long episode_looked_again0_ = 0, episode_placed_again0_ = 0;
   long blind_at_change_ = 0, episode_blind_at_change0_ = 0;  // unread fallen objects grasped where the scene changed
+  long unseen_in_bin_ = 0, episode_unseen_in_bin0_ = 0;      // unread fallen objects taken to lie in their bin
 };
 
 }  // namespace vbc::app

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <optional>
+#include <vector>
 
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpTranslationVector.h>
@@ -50,6 +51,15 @@ std::optional<LyingGrasp> lying_grasp(const sim::ObjectConfig& object, const per
 /// close across, and a change in the scene camera's view does not tell it.
 std::optional<LyingGrasp> unseen_grasp(const sim::ObjectConfig& object, const vpTranslationVector& w_point,
                                        double yaw);
+
+/// The yaw [rad, about the world z] for unseen_grasp() at `w_point`: along the outer face of the
+/// nearest bin wall when it is within `near_wall` (a fallen object beside or leaning on a wall:
+/// pads closing across the wall would land one on it), else along the line from the arm's base
+/// `w_base` (the arm reaches it without turning its wrist far). `w_M_bins[i]` is the centre of
+/// `bins[i]`.
+double unseen_grasp_yaw(const vpTranslationVector& w_point, const vpTranslationVector& w_base,
+                        const std::vector<sim::BinConfig>& bins, const std::vector<vpHomogeneousMatrix>& w_M_bins,
+                        double near_wall = 0.05);
 
 /// pick_place_task() for a lying object: blind, the pads around its centre across
 /// LyingGrasp's x, set down 1 cm above the bin floor on the side it lies on.
