@@ -76,6 +76,7 @@ void LearnedPolicyConfig::validate() const {
   if (!(fall_settle_s >= 0 && std::isfinite(fall_settle_s))) fail("fall_settle_s", fall_settle_s, "fall_settle_s >= 0");
   if (!(search_after_s >= 0 && std::isfinite(search_after_s))) fail("search_after_s", search_after_s, "search_after_s >= 0");
   if (!(place_check_s >= 0 && std::isfinite(place_check_s))) fail("place_check_s", place_check_s, "place_check_s >= 0");
+  if (!(runner_up_share > 0 && runner_up_share <= 0.5)) fail("runner_up_share", runner_up_share, "0 < runner_up_share <= 0.5");
   home.validate();
   search.validate();
 }
@@ -99,8 +100,29 @@ struct Track {
   bool placed_again = false;
   bool fell = false;                // it fell from the gripper, and may lie on its side
   std::optional<LyingGrasp> lying;  // lying on its side, as last seen since it fell
+  // Classes a missed grasp ruled out (reconsider_class): cls() is the best of the others.
+  std::vector<bool> ruled_out;
   int cls() const {
-    return static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+    int best = -1;
+    for (std::size_t c = 0; c < votes.size(); ++c) {
+      if (c < ruled_out.size() && ruled_out[c]) continue;
+      if (best < 0 || votes[c] > votes[static_cast<std::size_t>(best)]) best = static_cast<int>(c);
+    }
+    return best >= 0 ? best : static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  }
+  // The runner-up class, when it drew at least `share` of the votes of the classes left.
+  std::optional<int> close_runner_up(double share) const {
+    const int first = cls();
+    double total = 0;
+    int second = -1;
+    for (std::size_t c = 0; c < votes.size(); ++c) {
+      if (c < ruled_out.size() && ruled_out[c]) continue;
+      total += votes[c];
+      if (static_cast<int>(c) == first) continue;
+      if (second < 0 || votes[c] > votes[static_cast<std::size_t>(second)]) second = static_cast<int>(c);
+    }
+    if (second < 0 || !(total > 0) || votes[static_cast<std::size_t>(second)] < share * total) return std::nullopt;
+    return second;
   }
 };
 
@@ -222,6 +244,7 @@ void LearnedPolicy::reset(const Scenario& scenario, std::uint64_t seed) {
   episode_placed_again0_ = placed_again_;
   episode_blind_at_change0_ = blind_at_change_;
   episode_unseen_in_bin0_ = unseen_in_bin_;
+  episode_reclassified0_ = reclassified_;
 }
 
 nlohmann::json LearnedPolicy::episode_stats() const {
@@ -242,7 +265,8 @@ nlohmann::json LearnedPolicy::episode_stats() const {
             {"tags_lost_looked_for", looked_again_ - episode_looked_again0_},
             {"placed_taken_again", placed_again_ - episode_placed_again0_},
             {"blind_where_scene_changed", blind_at_change_ - episode_blind_at_change0_},
-            {"unseen_fell_into_bin", unseen_in_bin_ - episode_unseen_in_bin0_}}}};
+            {"unseen_fell_into_bin", unseen_in_bin_ - episode_unseen_in_bin0_},
+            {"taken_as_runner_up_class", reclassified_ - episode_reclassified0_}}}};
 }
 
 nlohmann::json LearnedPolicy::report_config() const {
@@ -267,6 +291,7 @@ nlohmann::json LearnedPolicy::stats() const {
           {"placed_taken_again", placed_again_},
           {"blind_where_scene_changed", blind_at_change_},
           {"unseen_fell_into_bin", unseen_in_bin_},
+          {"taken_as_runner_up_class", reclassified_},
           {"scene_every_ticks", config_.scene_every}};
 }
 
@@ -740,7 +765,24 @@ Action LearnedPolicy::decide(const Observation& obs) {
         spdlog::debug("learned: t {:.2f} s, tag {} lost in {}, looking for it with the wrist camera", obs.t,
                       t.tag.id, control::phase_name(ep.last->phase));
       }
-      if (d.object_done || d.object_failed) {
+      // A grasp that closed on nothing, of an object whose class the CNN was unsure of: the pads
+      // went where that class's shape would be. Taken again as the runner-up class.
+      const bool missed_grasp = d.change == PhaseChange::kRetry && failed && !arm->holding() && !ep.was_holding &&
+                                ep.last->phase == Phase::kGrasp && !ep.target_lying;
+      if (missed_grasp) {
+        Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
+        if (const std::optional<int> other = t.close_runner_up(config_.runner_up_share)) {
+          const auto was = static_cast<std::size_t>(t.cls());
+          spdlog::debug("learned: t {:.2f} s, tag {}: the grasp as '{}' missed; taken again as '{}' (votes {:.2f} to {:.2f})",
+                        obs.t, t.tag.id, ep.classes.classes[was], ep.classes.classes[static_cast<std::size_t>(*other)],
+                        t.votes[was], t.votes[static_cast<std::size_t>(*other)]);
+          t.ruled_out.resize(t.votes.size(), false);
+          t.ruled_out[was] = true;
+          ++reclassified_;
+          ep.target = -1;  // chosen again, with its new class's grasp, bin and attempts
+        }
+      }
+      if (ep.target >= 0 && (d.object_done || d.object_failed)) {
         Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
         t.handled = true;
         if (d.object_done) t.placed_t = obs.t;

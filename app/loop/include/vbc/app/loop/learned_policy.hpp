@@ -73,6 +73,10 @@ struct LearnedPolicyConfig {
   /// centre 1 cm beyond every bin's outer wall (it dropped beside the bin when the grasp broke
   /// in place) is taken again, once.
   double place_check_s = 1.0;
+  /// A grasp that closed on nothing takes the object again as the runner-up class when that
+  /// class drew at least this share of its votes (the CNN was unsure; seed 13230 took a can for
+  /// a pen at 2.66 of 5 votes and missed it three times).
+  double runner_up_share = 0.25;
 
   /// @throws std::invalid_argument "LearnedPolicyConfig::<field> = <v>. Violated constraint: ..."
   void validate() const;
@@ -130,6 +134,7 @@ class LearnedPolicy : public Policy {
   long episode_looked_again0_ = 0, episode_placed_again0_ = 0;
   long blind_at_change_ = 0, episode_blind_at_change0_ = 0;  // unread fallen objects grasped where the scene changed
   long unseen_in_bin_ = 0, episode_unseen_in_bin0_ = 0;      // unread fallen objects taken to lie in their bin
+  long reclassified_ = 0, episode_reclassified0_ = 0;        // missed grasps taken again as the runner-up class
 };
 
 }  // namespace vbc::app
