@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -127,14 +128,16 @@ TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
   EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
 }
 
-// The learned policy under slip. Seed 7524: the box falls from the gripper and the scene
-// camera does not find its tag again; the wrist camera's tour finds it lying on its side, in
-// its bin, and it counts as placed. Seed 7556: the box falls into its bin in transport. The
+// The learned policy under slip. Seed 13019: the can falls from the gripper, twice, and the
+// scene camera does not read its tag again; the wrist camera's tour finds it lying on its side.
+// Seed 13111: the pen falls into its bin in transport and a tour from home finds it there. The
 // first versions of this recovery commanded zero speed on the tick the tour ended, and on the
-// tick the episode did, jumps from the tour's speeds at 30 and 26 rad/s^2.
+// tick the episode did, jumps from the tour's speeds at 30 and 26 rad/s^2; the tour took the
+// command before the stop of the tick it started in as its start, and its first command
+// exceeded the limit by the homing move's last one (4.0002 rad/s^2 at 13111).
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
-  for (const auto& [seed, says] : {std::pair<int, const char*>{7524, "the wrist camera found tag 1, lying on its side"},
-                                   std::pair<int, const char*>{7556, "tag 1 fell into its bin"}}) {
+  for (const auto& [seed, says] : {std::pair<int, const char*>{13019, "the wrist camera found tag 2, lying on its side"},
+                                   std::pair<int, const char*>{13111, "tag 3 fell into its bin"}}) {
     const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
     const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
                                std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
@@ -181,6 +184,46 @@ TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsB
   const json report = json::parse(std::ifstream(out));
   EXPECT_EQ(report["learned"]["placed_taken_again"].get<int>(), 1);
   EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
+}
+
+// Fallen objects no camera reads again. Seed 13003: the box falls beside its bin with its tag
+// on the table; the scene changed there, the tour finds nothing, and the policy used to approach
+// the box's last sighting, lose it and tour again, three times. Now it grasps it blind where the
+// scene changed and places everything. Seed 13215: the can falls from above its bin into it, its
+// tag hidden; 30 s went on looking for it. Now it counts as placed, and the episode succeeds.
+TEST_F(SimFaultsCli, TheLearnedPolicyGraspsBlindOrCountsInItsBinAnObjectNoCameraReads) {
+  for (const auto& [seed, says, count] :
+       {std::tuple<int, const char*, const char*>{13003, "tag 1 taken again, not seen again: blind where the scene changed",
+                                                  "blind_where_scene_changed"},
+        std::tuple<int, const char*, const char*>{13215, "tag 2 fell into its bin: dropped above it, not seen outside",
+                                                  "unseen_fell_into_bin"}}) {
+    const fs::path out = dir_ / ("learned_unseen_" + std::to_string(seed) + ".json");
+    const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
+                               std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
+                               " --episodes 1 --faults slip=0.05 --json " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(says)) << "seed " << seed;
+    const json report = json::parse(std::ifstream(out));
+    EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>()) << "seed " << seed;
+    EXPECT_EQ(report["learned"][count].get<int>(), 1) << "seed " << seed;
+    EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9) << "seed " << seed;
+  }
+}
+
+// Seed 13230: the CNN takes the can for a pen, 2.66 votes to 2.34 of 5, and the pen's grasp
+// closes on nothing; the policy gave the can up after three such grasps. Now the first miss
+// makes it a cylinder, which it places.
+TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAsTheRunnerUpClassAnObjectItsGraspMissed) {
+  const fs::path out = dir_ / "learned_runner_up.json";
+  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 13230 --episodes 1 --faults slip=0.05 --json " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("tag 2: the grasp as 'pen' missed; taken again as 'cylinder'"));
+  const json report = json::parse(std::ifstream(out));
+  EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
+  EXPECT_EQ(report["learned"]["taken_as_runner_up_class"].get<int>(), 1);
+  EXPECT_EQ(report["learned"]["objects_given_up"].get<int>(), 0);
 }
 
 TEST_F(SimFaultsCli, ABadSpecIsRefusedWithItsRule) {

@@ -53,6 +53,12 @@ bool off_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vp
 
 }  // namespace
 
+control::SkillConfig learned_skill_config() {
+  control::SkillConfig c;
+  c.approach_gain_scale = 2.0;
+  return c;
+}
+
 perception::RegionSearchConfig wrist_search_config() {
   perception::RegionSearchConfig c{10};
   c.full_search_after_miss = true;
@@ -100,7 +106,7 @@ struct Track {
   bool placed_again = false;
   bool fell = false;                // it fell from the gripper, and may lie on its side
   std::optional<LyingGrasp> lying;  // lying on its side, as last seen since it fell
-  // Classes a missed grasp ruled out (reconsider_class): cls() is the best of the others.
+  // Classes a grasp that closed on nothing ruled out (decide()): cls() is the best of the others.
   std::vector<bool> ruled_out;
   int cls() const {
     int best = -1;
@@ -272,6 +278,7 @@ nlohmann::json LearnedPolicy::episode_stats() const {
 nlohmann::json LearnedPolicy::report_config() const {
   return {{"learned",
            {{"scene_every_ticks", config_.scene_every},
+            {"approach_gain_scale", config_.skill.approach_gain_scale},
             {"fallback_enabled", config_.decider.fallback},
             {"full_search_every", {{"scene", config_.scene_search.full_search_every},
                                    {"wrist", config_.wrist_search.full_search_every}}}}}};
@@ -821,8 +828,8 @@ Action LearnedPolicy::decide(const Observation& obs) {
       }
     }
     if (ep.stop_before_skill) {
-      // The tour's command is its own controller's: the skill's servo starts from rest, so that
-      // its first command (joint-limit clamp included) is within the acceleration limit.
+      // The skill takes over from rest: its servo, started from the tour's moving command,
+      // exceeded the acceleration limit by 4e-5 rad/s^2 (seed 7607 at slip=0.3).
       if (rest.frobeniusNorm() > 0) {
         action.qdot = rest;
         action.phase = std::string(control::phase_name(Phase::kApproach));

@@ -46,8 +46,16 @@ namespace vbc::app {
 /// RegionSearchConfig{10} with full_search_after_miss.
 perception::RegionSearchConfig wrist_search_config();
 
+/// The learned policy's skill: the expert's (SkillConfig's defaults, the pace its demonstrations
+/// were recorded at) with twice the gains of the servo on the object's tag (approach and
+/// pre-grasp, approach_gain_scale 2): 2 to 3 s less per object, which an episode under
+/// `--faults slip` needs for its recoveries. The phases that hold the object, the descend and
+/// the grasp keep the expert's pace: twice their gains too put a can on its bin's wall in about
+/// one episode in twenty (BENCHMARKS.md, "gripper slip").
+control::SkillConfig learned_skill_config();
+
 struct LearnedPolicyConfig {
-  control::SkillConfig skill;              ///< servo and phase machine (period = 1 / rate)
+  control::SkillConfig skill = learned_skill_config();  ///< servo and phase machine (period = 1 / rate)
   /// Families are taken from the scenario; see loop_detector_config() for the rest.
   perception::TagDetectorConfig detector = loop_detector_config();
   /// Detection in windows around the tags last seen, per camera: a full search of the scene
