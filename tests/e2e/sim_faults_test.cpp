@@ -170,18 +170,19 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   EXPECT_LE(report["worst_command"]["max_speed_fraction"].get<double>(), 1.0);
 }
 
-// Seed 7712 at slip=0.3 (a rate that makes such breaks common): the box's grasp breaks in
-// place, above its bin's wall, and the box comes to rest beside the bin, 14 cm from its centre;
-// the policy had counted it placed. The scene camera sees it there and the policy makes it a
-// target again (it does not get to it before the time limit: two other objects come first).
+// Seed 13203: the box's grasp breaks as it is let go above its bin's wall, and the box comes
+// to rest beside the bin; the policy had counted it placed (seed 7712 at slip=0.3 with the
+// expert's approach pace did the same). The scene camera sees it there a second later, and the
+// policy takes it again and places it.
 TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsBin) {
   const fs::path out = dir_ / "learned_placed_again.json";
   const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7712 --episodes 1 --faults slip=0.3 --json " +
+                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 13203 --episodes 1 --faults slip=0.05 --json " +
                              out.string());
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 1 came to rest outside every bin"));
   const json report = json::parse(std::ifstream(out));
+  EXPECT_TRUE(report["episodes_detail"][0]["success"].get<bool>());
   EXPECT_EQ(report["learned"]["placed_taken_again"].get<int>(), 1);
   EXPECT_LE(report["worst_command"]["max_acceleration_rad_s2"].get<double>(), 4.0 + 1e-9);
 }
