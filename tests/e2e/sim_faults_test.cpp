@@ -46,6 +46,15 @@ class SimFaultsCli : public ::testing::Test {
     return json::parse(std::ifstream(out));
   }
 
+  // One sort3 episode of `policy` ("expert", or the bundled model's path) at `seed` under
+  // `faults`, with the debug log the tests read; its report goes to `out`.
+  static test::CommandResult episode(const std::string& policy, int seed, const std::string& faults,
+                                     const fs::path& out) {
+    return run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " + policy + " --seed " +
+                       std::to_string(seed) + " --episodes 1 --faults " + faults + " --json " + out.string());
+  }
+  static std::string learned() { return std::string(VBC_ASSETS_DIR) + "/models/default"; }
+
   fs::path dir_;
 };
 
@@ -104,8 +113,7 @@ TEST_F(SimFaultsCli, TheExpertWaitsForAnObjectTheSceneCameraHasNotFoundYet) {
 // (app/loop/fallen_object_search.hpp), finds it lying, and grasps it blind.
 TEST_F(SimFaultsCli, TheWristCameraFindsAFallenObjectTheSceneCameraCannotSee) {
   const fs::path out = dir_ / "slip.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy expert --seed 7529 --episodes 1 --faults slip=0.05 --json " +
-                             out.string());
+  const auto r = episode("expert", 7529, "slip=0.05", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("the wrist camera found blue_can"));
   const json report = json::parse(std::ifstream(out));
@@ -119,8 +127,7 @@ TEST_F(SimFaultsCli, TheWristCameraFindsAFallenObjectTheSceneCameraCannotSee) {
 // first frame, shows where it went: the tour goes there and finds it.
 TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
   const fs::path out = dir_ / "rolled.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy expert --seed 7820 --episodes 1 --faults slip=0.05 --json " +
-                             out.string());
+  const auto r = episode("expert", 7820, "slip=0.05", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("looking for blue_can with the wrist camera where the scene changed"));
   EXPECT_THAT(r.output, HasSubstr("the wrist camera found blue_can"));
@@ -139,9 +146,7 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
   for (const auto& [seed, says] : {std::pair<int, const char*>{13019, "the wrist camera found tag 2, lying on its side"},
                                    std::pair<int, const char*>{13111, "tag 3 fell into its bin"}}) {
     const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
-    const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                               std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
-                               " --episodes 1 --faults slip=0.05 --json " + out.string());
+    const auto r = episode(learned(), seed, "slip=0.05", out);
     ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
     EXPECT_THAT(r.output, HasSubstr(says)) << "seed " << seed;
     const json report = json::parse(std::ifstream(out));
@@ -156,9 +161,7 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
 // the skill places it.
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
   const fs::path out = dir_ / "learned_lost.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 7551 --episodes 1 --faults slip=0.05 --json " +
-                             out.string());
+  const auto r = episode(learned(), 7551, "slip=0.05", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 1 lost in approach, looking for it with the wrist camera"));
   EXPECT_THAT(r.output, HasSubstr("the wrist camera found tag 1"));
@@ -176,9 +179,7 @@ TEST_F(SimFaultsCli, TheLearnedPolicyLooksAgainForATagItsApproachLost) {
 // policy takes it again and places it.
 TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAnObjectThatCameToRestOutsideItsBin) {
   const fs::path out = dir_ / "learned_placed_again.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 13203 --episodes 1 --faults slip=0.05 --json " +
-                             out.string());
+  const auto r = episode(learned(), 13203, "slip=0.05", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 1 came to rest outside every bin"));
   const json report = json::parse(std::ifstream(out));
@@ -199,9 +200,7 @@ TEST_F(SimFaultsCli, TheLearnedPolicyGraspsBlindOrCountsInItsBinAnObjectNoCamera
         std::tuple<int, const char*, const char*>{13215, "tag 2 fell into its bin: dropped above it, not seen outside",
                                                   "unseen_fell_into_bin"}}) {
     const fs::path out = dir_ / ("learned_unseen_" + std::to_string(seed) + ".json");
-    const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                               std::string(VBC_ASSETS_DIR) + "/models/default --seed " + std::to_string(seed) +
-                               " --episodes 1 --faults slip=0.05 --json " + out.string());
+    const auto r = episode(learned(), seed, "slip=0.05", out);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_THAT(r.output, HasSubstr(says)) << "seed " << seed;
     const json report = json::parse(std::ifstream(out));
@@ -216,9 +215,7 @@ TEST_F(SimFaultsCli, TheLearnedPolicyGraspsBlindOrCountsInItsBinAnObjectNoCamera
 // makes it a cylinder, which it places.
 TEST_F(SimFaultsCli, TheLearnedPolicyTakesAgainAsTheRunnerUpClassAnObjectItsGraspMissed) {
   const fs::path out = dir_ / "learned_runner_up.json";
-  const auto r = run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " +
-                             std::string(VBC_ASSETS_DIR) + "/models/default --seed 13230 --episodes 1 --faults slip=0.05 --json " +
-                             out.string());
+  const auto r = episode(learned(), 13230, "slip=0.05", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("tag 2: the grasp as 'pen' missed; taken again as 'cylinder'"));
   const json report = json::parse(std::ifstream(out));

@@ -45,6 +45,11 @@ bool inside_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const
          std::fabs(k_M_o[1][3]) < 0.5 * b.inner_size[1] + margin;
 }
 
+// A point given in the arm's base frame, as a pose in the world (no rotation).
+vpHomogeneousMatrix world_point(const vpHomogeneousMatrix& w_M_b, const vpTranslationVector& b_p) {
+  return w_M_b * vpHomogeneousMatrix(b_p, vpRotationMatrix());
+}
+
 // Clearly off the bin: its centre beyond the bin's outer wall by 1 cm. A sighting of an object
 // inside, half hidden by a wall or the gripper, can be off by a few millimetres across it.
 bool off_bin(const sim::BinConfig& b, const vpHomogeneousMatrix& w_M_k, const vpHomogeneousMatrix& w_M_o) {
@@ -629,7 +634,7 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     // No camera reads its tag: most likely it faces the table. Grasped blind where the scene
     // changed; a retry after a failed grasp takes it there again.
     const vpHomogeneousMatrix& w_M_b = ep.scenario->sim.arm.w_M_b;
-    const vpTranslationVector w_p = (w_M_b * vpHomogeneousMatrix(*fall.changed_at, vpRotationMatrix())).getTranslationVector();
+    const vpTranslationVector w_p = world_point(w_M_b, *fall.changed_at).getTranslationVector();
     std::vector<vpHomogeneousMatrix> w_M_bins;
     for (std::size_t k = 0; k < ep.scenario->sim.bins.size(); ++k) w_M_bins.push_back(bin_pose(k));
     t.lying = unseen_grasp(ep.classes.geometry[c], w_p,
@@ -640,7 +645,7 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
   // it lies in the bin, its tag hidden by the walls or turned away.
   const bool unseen_in_bin =
       tour_over && !found && !fall.lost && !fall.changed_at &&
-      inside_bin(bin, bin_pose(b), ep.scenario->sim.arm.w_M_b * vpHomogeneousMatrix(fall.b_point, vpRotationMatrix()));
+      inside_bin(bin, bin_pose(b), world_point(ep.scenario->sim.arm.w_M_b, fall.b_point));
   const bool seen_in_bin =
       found && inside_bin(bin, bin_pose(b), w_M_o) && w_M_o[2][3] < sim::half_height(ep.classes.geometry[c]) + 0.02;
   if (seen_in_bin || unseen_in_bin) {
@@ -755,8 +760,10 @@ Action LearnedPolicy::decide(const Observation& obs) {
         ep.homing->start(command_in_force(ep.sent, arm->qdot()));
         spdlog::debug("learned: t {:.2f} s, tag {} dropped, waiting to see it again", obs.t, t.tag.id);
       }
-      const bool lost_tag = d.change == PhaseChange::kRetry && !d.object_failed && failed && !arm->holding() &&
-                            !ep.was_holding && ep.last->failure == control::SkillFailure::kFeaturesLost &&
+      // A failed phase retried with nothing ever held: the attempt failed before the grasp held.
+      const bool failed_empty_handed = d.change == PhaseChange::kRetry && failed && !arm->holding() && !ep.was_holding;
+      const bool lost_tag = failed_empty_handed && !d.object_failed &&
+                            ep.last->failure == control::SkillFailure::kFeaturesLost &&
                             (ep.last->phase == Phase::kApproach || ep.last->phase == Phase::kPreGrasp);
       if (lost_tag) {
         // A retry from where the tag was lost sees what the failed attempt saw: look again first.
@@ -774,8 +781,7 @@ Action LearnedPolicy::decide(const Observation& obs) {
       }
       // A grasp that closed on nothing, of an object whose class the CNN was unsure of: the pads
       // went where that class's shape would be. Taken again as the runner-up class.
-      const bool missed_grasp = d.change == PhaseChange::kRetry && failed && !arm->holding() && !ep.was_holding &&
-                                ep.last->phase == Phase::kGrasp && !ep.target_lying;
+      const bool missed_grasp = failed_empty_handed && ep.last->phase == Phase::kGrasp && !ep.target_lying;
       if (missed_grasp) {
         Track& t = ep.tracks[static_cast<std::size_t>(ep.target)];
         if (const std::optional<int> other = t.close_runner_up(config_.runner_up_share)) {

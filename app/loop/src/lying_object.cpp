@@ -57,7 +57,7 @@ std::optional<LyingGrasp> unseen_grasp(const sim::ObjectConfig& object, const vp
       break;
     case sim::ObjectShape::kCylinder:
       g.top_above_centre = e[2];  // on its end
-      g.half_extents = {e[0], e[1], e[2]};
+      g.half_extents = e;
       break;
     default:  // a sphere
       g.top_above_centre = e[0];
