@@ -241,6 +241,7 @@ void SimConfig::validate() const {
   if (!(grasp.close_tolerance >= 0)) violated("grasp.close_tolerance", num(grasp.close_tolerance), "close_tolerance >= 0");
   if (!(grasp.release_margin >= 0)) violated("grasp.release_margin", num(grasp.release_margin), "release_margin >= 0");
   if (!(grasp.end_margin >= 0)) violated("grasp.end_margin", num(grasp.end_margin), "end_margin >= 0");
+  require_positive("grasp.pad_radius", grasp.pad_radius);
 }
 
 }  // namespace vbc::sim

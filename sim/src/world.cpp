@@ -275,6 +275,7 @@ struct World::Impl {
   double gripper_cmd = 0.08;
   int grasped = -1;
   int slipped = -1;  // the object a slip let go: not grasped again before the gripper opens
+  int overloads = 0;  // grasps the load broke (GraspConfig::limit_load)
   std::vector<char> asleep;
   std::vector<double> rest_since;
   double reach = 0;
@@ -291,7 +292,9 @@ struct World::Impl {
   void update_grasp();
   void update_sleep();
   void enable_grasp(int i);
+  bool grasp_overloaded() const;
   void release_grasp();
+  void slip();
   void reset_setpoint_to_state(const State& s);
   void build_scene();
   void check_reach() const;
@@ -765,6 +768,24 @@ void World::Impl::enable_grasp(int i) {
   set_command(vpColVector(ctrl->qdot_des), gripper_cmd);
 }
 
+// The load on the pads: the weld's force on the object, and its torque about the TCP, against
+// what friction at the pads holds (GraspConfig::limit_load).
+bool World::Impl::grasp_overloaded() const {
+  const State& s = state();
+  system.realize(s, Stage::Acceleration);
+  const MobilizedBody& obj = matter.getMobilizedBody(objects[grasped].body);
+  const SpatialVec F = objects[grasped].weld.getConstrainedBodyForcesAsVector(s)[1];  // at its origin
+  const Vec3 tcp_to_origin = obj.getBodyOriginLocation(s) - G_X(tcp).p();
+  const Vec3 torque_at_tcp = F[0] + tcp_to_origin % F[1];
+  const double max_force = 2 * config.objects[grasped].friction * ctrl->finger_effort;
+  return F[1].norm() > max_force || torque_at_tcp.norm() > max_force * config.grasp.pad_radius;
+}
+
+void World::Impl::slip() {
+  slipped = grasped;
+  release_grasp();
+}
+
 void World::Impl::release_grasp() {
   State& s = integ->updAdvancedState();
   objects[grasped].weld.disable(s);
@@ -777,11 +798,10 @@ void World::Impl::release_grasp() {
 // ---------------------------------------------------------------------------------------------
 
 void World::slip_grasp() {
-  Impl& w = *impl_;
-  if (w.grasped < 0) return;
-  w.slipped = w.grasped;
-  w.release_grasp();
+  if (impl_->grasped >= 0) impl_->slip();
 }
+
+int World::grasps_overloaded() const { return impl_->overloads; }
 
 World::World(SimConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 World::~World() = default;
@@ -818,6 +838,12 @@ void World::step(double dt) {
                                        w.integ->getTerminationReason()));
         }
         if (++guard > 10000000) throw std::runtime_error("integrator made no progress");
+        // Checked each time stepTo returns (a tick, or its internal step limit): a held
+        // object pressed into the table is let go before its stiffness stalls the step.
+        if (w.grasped >= 0 && w.config.grasp.limit_load && w.grasp_overloaded()) {
+          w.slip();
+          ++w.overloads;
+        }
       }
       w.update_grasp();
       w.update_sleep();

@@ -182,6 +182,7 @@ TEST(World, GraspedObjectLiftsFollowsAndSettlesInTheBin) {
   EXPECT_NEAR(M[1][3], -0.35, 0.01);
   EXPECT_NEAR(M[2][3], 0.02, 1e-3);
   EXPECT_LT(world.object_speed(0), 1e-3);
+  EXPECT_EQ(world.grasps_overloaded(), 0);  // a 0.1 kg box is far within the grip
 }
 
 // The slip fault: the held object drops out of the closed gripper, falls back to the table
@@ -213,6 +214,65 @@ TEST(World, ASlippedGraspDropsTheObjectUntilTheGripperOpens) {
   world.slip_grasp();  // nothing held, nothing to do: no throw
   world.slip_grasp();
   EXPECT_EQ(world.grasped_object(), -1);
+}
+
+// The pads hold what their friction holds: 2 x friction 0.6 x the fingers' 20 N effort (URDF)
+// = 24 N. A 0.8 kg box (7.8 N, and the test driver's jerky lift) is lifted; a 3 kg box
+// (29.4 N) slips out as it leaves the table and stays there.
+int lifted_box_held(double mass) {
+  SimConfig c = cell();
+  c.objects[0].mass = mass;
+  World world(c);
+  const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+  const double x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
+  EXPECT_TRUE(reach_box(world));
+  world.arm().command(vpColVector(6, 0.0), 0.0);  // closes on it (the 3 kg box slips at once)
+  world.step(0.5);
+  EXPECT_TRUE(move_tcp(world, top_down(x, y, z + 0.10, 0.3), 0.0, 3.0));
+  world.step(0.5);
+  const bool up = world.w_M_o(0)[2][3] > z + 0.09;
+  EXPECT_EQ(up, world.grasped_object() == 0) << "held and lifted go together";
+  return up ? 1 : -world.grasps_overloaded();
+}
+
+TEST(World, TheGripHoldsWhatThePadsFrictionHolds) {
+  EXPECT_EQ(lifted_box_held(0.8), 1);
+  EXPECT_EQ(lifted_box_held(3.0), -1);  // let go once, by the load
+}
+
+// A held box pressed 3 cm into the table: the contact load breaks the grasp (the box is let
+// go, back on the table) instead of stalling the integrator. Without the limit the weld holds
+// the box in the table and the step stalls or the box stays held inside it.
+TEST(World, AHeldObjectPressedIntoTheTableSlipsOutInsteadOfStalling) {
+  for (const bool limit : {true, false}) {
+    SCOPED_TRACE(limit ? "limit_load" : "no limit");
+    SimConfig c = cell();
+    c.grasp.limit_load = limit;
+    if (!limit) c.max_steps_per_call = 1000;  // a stall sooner: the test is not a benchmark
+    World world(c);
+    const vpHomogeneousMatrix w_M_box = world.w_M_o(0);
+    const double x = w_M_box[0][3], y = w_M_box[1][3], z = w_M_box[2][3];
+    ASSERT_TRUE(reach_box(world));
+    world.arm().command(vpColVector(6, 0.0), 0.0);
+    world.step(0.5);
+    ASSERT_EQ(world.grasped_object(), 0);
+    bool stalled = false;
+    try {
+      move_tcp(world, top_down(x, y, z - 0.03, 0.3), 0.0, 1.5);
+    } catch (const SimulationStalled&) {
+      stalled = true;
+    }
+    if (limit) {
+      EXPECT_FALSE(stalled);
+      EXPECT_EQ(world.grasped_object(), -1);
+      EXPECT_EQ(world.grasps_overloaded(), 1);
+      world.step(0.5);
+      EXPECT_NEAR(world.w_M_o(0)[2][3], z, 2e-3);  // resting on the table again
+    } else {
+      EXPECT_TRUE(stalled || world.grasped_object() == 0);
+      EXPECT_EQ(world.grasps_overloaded(), 0);
+    }
+  }
 }
 
 TEST(World, ObjectOutsideThePadsIsNotGrasped) {

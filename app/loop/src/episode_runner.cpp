@@ -431,6 +431,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   if (!result.stalled) step_or_stall(sc.success.settle_time);
   result.sim_time_s = world.time();
   result.integrator_steps = world.integrator_steps();
+  result.grasps_overloaded = world.grasps_overloaded();
 
   double wall_top = 0;
   for (const sim::BinConfig& b : cfg.bins) wall_top = std::max(wall_top, b.wall_height);

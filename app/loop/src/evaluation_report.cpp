@@ -51,6 +51,7 @@ json episode_record(const EpisodeResult& r) {
             {"integrator_steps", r.integrator_steps},
             {"command", {{"max_speed_fraction", r.max_speed_fraction}, {"max_acceleration_rad_s2", r.max_acceleration}}},
             {"grasps_slipped", r.grasps_slipped},
+            {"grasps_overloaded", r.grasps_overloaded},
             {"stalled", r.stalled},
             {"policy_stats", r.policy_stats}};
   if (r.stalled) j["stall"] = r.stall;
@@ -137,7 +138,7 @@ std::vector<GraspAlignment> grasps_from_json(const json& grasps) {
 
 json build_report(const ReportMeta& meta, std::vector<json> records, const json& timing) {
   sort_by_seed(records);
-  int successes = 0, slipped = 0;
+  int successes = 0, slipped = 0, overloaded = 0;
   double sim_time = 0;
   json worst = {{"max_speed_fraction", 0.0}, {"max_acceleration_rad_s2", 0.0}};
   json stats = json::object();
@@ -150,6 +151,7 @@ json build_report(const ReportMeta& meta, std::vector<json> records, const json&
     sim_time += r.at("sim_time_s").get<double>();
     add_stats(stats, r.value("policy_stats", json::object()));
     slipped += r.value("grasps_slipped", 0);
+    overloaded += r.value("grasps_overloaded", 0);
     if (r.contains("command")) {
       for (const char* k : {"max_speed_fraction", "max_acceleration_rad_s2"}) {
         if (r["command"].value(k, 0.0) > worst[k].get<double>()) {
@@ -165,7 +167,8 @@ json build_report(const ReportMeta& meta, std::vector<json> records, const json&
                  {"success_rate", episodes ? double(successes) / episodes : 0.0},
                  {"sim_time_s", sim_time},
                  {"worst_command", worst},
-                 {"grasps_slipped", slipped}};
+                 {"grasps_slipped", slipped},
+                 {"grasps_overloaded", overloaded}};
   const json meta_fields = meta_json(meta);  // a named value: items() does not extend a temporary's life
   for (auto it = meta_fields.begin(); it != meta_fields.end(); ++it) report[it.key()] = it.value();
   for (auto it = stats.begin(); it != stats.end(); ++it) {

@@ -101,6 +101,13 @@ struct GraspConfig {
   double release_margin = 0.004;     ///< commanded opening > width + this releases [m]
   double end_margin = 0.015;         ///< a pen may be held off-centre, the pads this far
                                      ///< from its end at least [m]
+  /// The grip holds what the pads' friction holds: two pads squeezing at the finger joint's
+  /// effort (URDF) with the object's friction carry a force of 2 mu effort on the object, and
+  /// a torque about the TCP of that force times pad_radius. A held object loaded beyond
+  /// either (pressed into the table, a pen levered on its end) slips out of the grasp, as a
+  /// real one would, instead of welding the arm to the table until the integrator stalls.
+  bool limit_load = true;
+  double pad_radius = 0.01;  ///< lever of the pads' friction against a torque [m]
 };
 
 /// The simulated cell. Defaults are the measured choices of notes/simbody.md.

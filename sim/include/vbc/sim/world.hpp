@@ -46,7 +46,8 @@ class SimulationStalled : public std::runtime_error {
 /// across and along the pads, max_depth_offset along the approach axis) and the pads are
 /// closed on it (opening <= width + close_tolerance), a weld between the TCP and the object
 /// at their relative pose of that instant is enabled (no snap). A commanded opening above
-/// width + release_margin disables it; the object then falls under gravity and settles.
+/// width + release_margin disables it; the object then falls under gravity and settles. A
+/// load beyond what the pads' friction holds (GraspConfig::limit_load) breaks it as a slip.
 class World {
  public:
   /// Builds the cell. @throws std::invalid_argument for an invalid config (SimConfig::validate),
@@ -95,6 +96,9 @@ class World {
   /// Breaks the grasp now, as a slipping gripper would (fault injection): the object falls,
   /// and is not grasped again until the gripper has opened wider than it.
   void slip_grasp();
+  /// Grasps broken so far because the held object's load exceeded what the pads hold
+  /// (GraspConfig::limit_load); the object is let go as by slip_grasp().
+  int grasps_overloaded() const;
   /// Width of object i across the pads at the current relative orientation [m].
   double object_width_across_pads(std::size_t i) const;
 

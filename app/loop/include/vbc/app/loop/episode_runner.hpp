@@ -152,6 +152,7 @@ struct EpisodeResult {
   double max_speed_fraction = 0;
   double max_acceleration = 0;
   int grasps_slipped = 0;  ///< grasps broken by the slip fault
+  int grasps_overloaded = 0;  ///< grasps broken by a load beyond the pads' hold (GraspConfig::limit_load)
   StageProfile profile;  ///< with RunOptions::profile: the episode's time per stage
 };
 
