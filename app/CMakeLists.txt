@@ -45,7 +45,7 @@ endif()
 
 vbc_add_app_layer(video
   PUBLIC_DEPS vbc::app_loop
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_tracking)
 vbc_add_app_layer(cli
   PUBLIC_DEPS vbc::app_video CLI11::CLI11
   PRIVATE_DEPS yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json)

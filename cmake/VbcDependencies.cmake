@@ -5,7 +5,7 @@ find_package(Threads REQUIRED)
 find_package(VISP 3.5 REQUIRED COMPONENTS
   visp_core visp_vision visp_klt visp_mbt visp_visual_features visp_vs visp_io visp_robot)
 find_package(apriltag 3.3 CONFIG REQUIRED)          # system libapriltag, all families
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d dnn video ml)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d dnn video ml tracking)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Simbody CONFIG REQUIRED)                # targets SimTKcommon SimTKmath SimTKsimbody
 find_package(urdfdom CONFIG REQUIRED)

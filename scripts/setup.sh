@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates
-  libvisp-dev visp-images-data libapriltag-dev libopencv-dev libeigen3-dev
+  libvisp-dev visp-images-data libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
   libsimbody-dev liburdfdom-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libonnx-dev libprotobuf-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev libhdf5-dev

@@ -58,6 +58,13 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
       const json& t = j["training"];
       info.epochs_trained = t.contains("epochs_trained") ? get_number<int>(t["epochs_trained"]) : 0;
       info.val_accuracy = j["training"].value("val_accuracy", std::vector<double>{});
+      if (t.contains("action_lookahead_s")) info.action_lookahead_s = get_number<double>(t["action_lookahead_s"]);
+    }
+    if (j.contains("recipe") && j["recipe"].is_object() && j["recipe"].contains("action_lookahead_s")) {
+      info.action_lookahead_s = get_number<double>(j["recipe"]["action_lookahead_s"]);
+    }
+    if (!(info.action_lookahead_s >= 0 && info.action_lookahead_s <= 10)) {
+      throw std::runtime_error("action_lookahead_s must be within [0, 10] s");
     }
     return info;
   } catch (const std::exception& e) {
@@ -85,7 +92,8 @@ std::string model_info_json(const ModelInfo& info) {
   }
   j["heads"] = json::array();
   for (const auto& h : info.heads) j["heads"].push_back({{"name", h.name}, {"classes", h.classes}, {"output", h.name}});
-  j["training"] = {{"epochs_trained", info.epochs_trained}, {"val_accuracy", info.val_accuracy}};
+  j["training"] = {{"epochs_trained", info.epochs_trained}, {"val_accuracy", info.val_accuracy},
+                   {"action_lookahead_s", info.action_lookahead_s}};
   return j.dump(2) + "\n";
 }
 

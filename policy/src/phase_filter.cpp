@@ -17,6 +17,7 @@ void PhaseFilterConfig::validate() const {
   };
   if (window < 1) fail("window", window, "window >= 1");
   if (!(switch_share > 0 && switch_share <= 1)) fail("switch_share", switch_share, "0 < switch_share <= 1");
+  if (max_skip < 0) fail("max_skip", max_skip, "max_skip >= 0");
 }
 
 PhaseFilter::PhaseFilter(std::size_t phase_count, PhaseFilterConfig config)
@@ -64,9 +65,13 @@ std::size_t PhaseFilter::update(const std::vector<float>& probabilities) {
   if (!config_.ordered) {
     next = static_cast<std::size_t>(std::max_element(share.begin(), share.end()) - share.begin());
   } else {
-    const std::size_t successor = (phase_ + 1) % phase_count_;
-    if (successor != phase_ && share[successor] >= config_.switch_share && share[successor] > share[phase_]) {
-      next = successor;
+    // The next phase, else (max_skip) the nearest later one, with a majority over this one.
+    for (std::size_t step = 1; step <= static_cast<std::size_t>(config_.max_skip) + 1 && step < phase_count_; ++step) {
+      const std::size_t later = (phase_ + step) % phase_count_;
+      if (share[later] >= config_.switch_share && share[later] > share[phase_]) {
+        next = later;
+        break;
+      }
     }
   }
   if (next != phase_) {

@@ -434,6 +434,7 @@ TrainResult train(const Dataset& all_data, const PolicyConfig& cfg_in, const fs:
   info.roi_margin = cfg.roi_margin;
   info.roi = data.roi;
   info.heads = data.heads;
+  info.action_lookahead_s = cfg.action_lookahead_s;
   if (resume) {
     const ModelInfo stored = detail::checkpoint_model_info(state.dump(), checkpoint.string());
     if (stored.channels != channels) {

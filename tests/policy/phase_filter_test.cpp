@@ -57,6 +57,42 @@ TEST(PhaseFilter, NoisyPredictionsNeverSkipOrGoBackAPhase) {
   EXPECT_EQ(filter.phase(), kPhases - 1);
 }
 
+// A phase the classifier never shows (the grasp, 0.4 s, on recorded video): the strict order
+// waits in the one before it for ever; max_skip 1 moves on to the phase after it, as soon as
+// that one has its majority, and never further than one beyond the next.
+TEST(PhaseFilter, MaxSkipPassesAPhaseTheClassifierNeverShows) {
+  std::vector<std::size_t> truth;
+  for (std::size_t p = 0; p < kPhases; ++p) {
+    if (p != 3) truth.insert(truth.end(), 20, p);
+  }
+  PhaseFilter strict(kPhases);
+  PhaseFilterConfig skip_one;
+  skip_one.max_skip = 1;
+  PhaseFilter skipping(kPhases, skip_one);
+  std::size_t previous = 0, worst_delay = 0, delay = 0;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    strict.update(one_hot(truth[k]));
+    const auto out = skipping.update(one_hot(truth[k]));
+    EXPECT_TRUE(out == previous || out == previous + 1 || (previous == 2 && out == 4)) << "frame " << k;
+    previous = out;
+    delay = out == truth[k] ? 0 : delay + 1;
+    worst_delay = std::max(worst_delay, delay);
+  }
+  EXPECT_EQ(strict.phase(), 2u);
+  EXPECT_EQ(skipping.phase(), kPhases - 1);
+  EXPECT_EQ(worst_delay, 3u);  // the same majority as a step to the next phase
+
+  // Two phases missing is beyond max_skip 1: it waits, as the strict order does.
+  PhaseFilter two_missing(kPhases, skip_one);
+  for (std::size_t p : {0, 1, 2, 5, 6}) {
+    for (int f = 0; f < 20; ++f) two_missing.update(one_hot(p));
+  }
+  EXPECT_EQ(two_missing.phase(), 2u);
+  PhaseFilterConfig bad;
+  bad.max_skip = -1;
+  EXPECT_THROW(PhaseFilter(kPhases, bad), std::invalid_argument);
+}
+
 TEST(PhaseFilter, BadInputIsNoVote) {
   PhaseFilter filter(kPhases);
   for (int i = 0; i < 10; ++i) filter.update(one_hot(1));

@@ -115,9 +115,11 @@ json demo_json(const DemoAnalysis& a) {
     }
     objects.push_back(o);
   }
+  json order = json::array();
+  for (std::size_t k : a.handling_order) order.push_back(a.objects[k].name);
   return {{"frames", a.frames}, {"fps", a.fps}, {"duration_s", round_to(a.duration_s, 1e-3)},
           {"frames_with_tags", a.frames_with_tags}, {"frames_with_world_tag", a.frames_with_world},
-          {"unknown_tags", a.unknown_tags}, {"objects", objects}};
+          {"unknown_tags", a.unknown_tags}, {"objects", objects}, {"handling_order", order}};
 }
 
 int run_demo(const RunCliOptions& o) {
@@ -209,7 +211,8 @@ int run_demo(const RunCliOptions& o) {
                            "table and came to rest inside the bin's footprint"},
         {"class", source == "model" ? "model (majority over " + std::to_string(d->frames_seen) + " frames)"
                                     : "scene file (no model)"},
-        {"action", model ? "model, per-object PhaseFilter" : "none (no model)"},
+        {"action", model ? "model: phases decoded over the whole video in the handling order (segment_phases)"
+                          : "none (no model)"},
         {"execution", executed ? "visual-servo expert following the plan (wrist-camera IBVS; ground truth only "
                                  "for held/dropped/placed)"
                                : "not executed"}};

@@ -16,6 +16,8 @@
 #include "vbc/app/io/frame_source.hpp"
 #include "vbc/app/io/scenario_registry.hpp"
 #include "vbc/app/loop/object_roi.hpp"
+#include "vbc/app/video/held_object_tracker.hpp"
+#include "vbc/app/video/phase_segmentation.hpp"
 #include "vbc/control/phase.hpp"
 #include "vbc/perception/scene_estimator.hpp"
 #include "vbc/perception/tag_detector.hpp"
@@ -87,6 +89,18 @@ bool at_start(const ObjectTrack& track, int frame) {
   return std::hypot(b.x - a.x, b.y - a.y) < 0.015;
 }
 
+// What the annotated video draws on one frame, kept until the phases of the whole video are
+// decoded (the second pass draws them).
+struct FrameOverlay {
+  std::vector<vp::TrackedTag> tags;
+  std::optional<vpHomogeneousMatrix> c_M_w;
+  std::vector<std::pair<std::string, vpHomogeneousMatrix>> items;  // (registry name, c_M_o)
+  std::vector<bool> seen;                                          // per object
+  std::vector<std::optional<vpHomogeneousMatrix>> hidden_at;       // c_M_t of the last sighting
+  std::vector<std::optional<cv::Rect>> followed;                   // the held object's window
+  std::vector<std::string> classes;                                // per object, as classified then
+};
+
 }  // namespace
 
 void DemoAnalysisConfig::validate() const {
@@ -102,6 +116,8 @@ void DemoAnalysisConfig::validate() const {
     throw std::invalid_argument("DemoAnalysisConfig::quad_decimate = " + std::to_string(quad_decimate) +
                                 ". Violated constraint: quad_decimate >= 1");
   }
+  phases.validate();
+  segmentation.validate();
   if (threads < 1) {
     throw std::invalid_argument("DemoAnalysisConfig::threads = " + std::to_string(threads) +
                                 ". Violated constraint: threads >= 1");
@@ -164,7 +180,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     o.class_score.assign(out.model_object_classes.size(), 0.0);
     o.phase_first_s.assign(control::kPhaseCount, -1.0);
     out.objects.push_back(o);
-    if (model) filters.emplace_back(model->info().heads.at(static_cast<std::size_t>(action_head)).classes.size());
+    if (model) filters.emplace_back(model->info().heads.at(static_cast<std::size_t>(action_head)).classes.size(), config.phases);
   }
   std::vector<std::vector<vpHomogeneousMatrix>> first_objects(match.objects.size()), first_bins(match.bins.size());
   std::vector<std::size_t> classified(match.objects.size(), 0);
@@ -176,13 +192,23 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     throw std::invalid_argument("--video '" + video.string() + "': not a video file (.mp4, .avi, ...)");
   }
   out.fps = frames.fps();
-  std::unique_ptr<AnnotationWriter> writer;
-  if (!annotated.empty()) writer = std::make_unique<AnnotationWriter>(annotated, false, out.fps);
+  std::vector<FrameOverlay> overlays;  // with `annotated`: one per frame
   std::set<std::string> unknown;
   std::optional<vpHomogeneousMatrix> c_M_w;
   // Per object: where its tag was last seen (c_M_t) and when.
   std::vector<std::optional<std::pair<double, vpHomogeneousMatrix>>> last_tag(match.objects.size());
   const bool windows = model && model->info().roi == "object_window";
+  // The object being handled, while the gripper hides its tag: its window follows it by
+  // appearance from the last sighting (its box and window then, in the frame before).
+  std::vector<HeldObjectTracker> held(match.objects.size());
+  std::vector<cv::Rect> last_box(match.objects.size()), last_window(match.objects.size());
+  std::vector<int> last_seen_frame(match.objects.size(), -2);
+  std::vector<std::size_t> last_phase(match.objects.size(), 0);  // filtered, at its last crop
+  cv::Mat previous;
+  // For the decoding after the last frame: each object's action probabilities per frame, and
+  // when it was first followed (handled) or first seen away from where it started.
+  std::vector<std::vector<std::optional<std::vector<float>>>> action_probabilities(match.objects.size());
+  std::vector<int> first_followed(match.objects.size(), -1), first_moved(match.objects.size(), -1);
   const auto bar = start_progress(progress, "perceive", frames.total());
   cv::Mat bgr;
   std::string source;
@@ -239,20 +265,37 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       if (!model) continue;
       // The model's own crop: the class-agnostic window, or (models trained before windows)
       // the object's projected box.
-      const cv::Rect roi = windows ? project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size())
-                                   : project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
+      const cv::Rect box = project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
+      const cv::Rect roi = windows ? project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size()) : box;
+      held[k].stop();
+      last_box[k] = box;
+      last_window[k] = roi;
+      last_seen_frame[k] = frame;
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
       votes_class.push_back(at_start(out.objects[k].track, frame));
     }
+    std::vector<std::optional<cv::Rect>> followed(match.objects.size());
     for (std::size_t k = 0; model && windows && k < match.objects.size(); ++k) {
-      if (seen_now[k] || !last_tag[k] || t - last_tag[k]->first > config.hidden_window_s) continue;
-      const cv::Rect roi = project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
+      if (seen_now[k] || !last_tag[k]) continue;
+      const bool handled = last_phase[k] >= std::size_t(control::Phase::kDescend) &&
+                           last_phase[k] < std::size_t(control::Phase::kRelease);
+      if (handled && !held[k].active() && last_seen_frame[k] == frame - 1 && !previous.empty()) {
+        held[k].start(previous, last_box[k], last_window[k]);
+      }
+      followed[k] = held[k].update(bgr);
+      if (followed[k] && first_followed[k] < 0) first_followed[k] = frame;
+      if (!followed[k] && t - last_tag[k]->first > config.hidden_window_s) continue;
+      const cv::Rect roi = followed[k] ? *followed[k] : project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);
       votes_class.push_back(false);
+    }
+    for (auto& per_frame : action_probabilities) per_frame.emplace_back();
+    for (std::size_t k = 0; k < match.objects.size(); ++k) {
+      if (seen_now[k] && first_moved[k] < 0 && !at_start(out.objects[k].track, frame)) first_moved[k] = frame;
     }
     std::vector<std::string> labels(match.objects.size());
     if (!crops.empty()) {
@@ -273,52 +316,54 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
           best = static_cast<int>(std::max_element(o.class_score.begin(), o.class_score.end()) - o.class_score.begin());
         }
         std::vector<float> p(act.ptr<float>(int(n)), act.ptr<float>(int(n)) + act.cols);
+        action_probabilities[crop_of[n]].back() = p;
         const std::size_t phase = filters[crop_of[n]].update(p);
-        if (phase < o.phase_first_s.size() && o.phase_first_s[phase] < 0) o.phase_first_s[phase] = t;
-        labels[crop_of[n]] = out.model_object_classes[std::size_t(best)] + " / " +
-                             std::string(control::kPhaseNames[std::min(phase, control::kPhaseCount - 1)]);
+        last_phase[crop_of[n]] = phase;
+        labels[crop_of[n]] = out.model_object_classes[std::size_t(best)];
       }
     }
 
-    if (writer) {
-      cv::Mat img = bgr.clone();
-      const int thick = line_thickness(img);
-      for (const vp::TrackedTag& tag : tracked.tags) {
-        const auto size = tag_size(tag.family, tag.id);
-        const bool world = registry.world_tag && registry.world_tag->id == tag.id &&
-                           registry.world_tag->family == tag.family;
-        draw_tag(img, tag, &camera.cam, world ? registry.world_tag->size_m : size.value_or(0.0), thick);
+    if (!annotated.empty()) {
+      FrameOverlay o;
+      o.tags = tracked.tags;
+      o.c_M_w = c_M_w;
+      for (const vp::ItemEstimate& item : estimate.items) o.items.emplace_back(item.name, item.c_M_o);
+      o.seen = seen_now;
+      o.followed = followed;
+      o.classes = labels;
+      for (std::size_t k = 0; k < match.objects.size(); ++k) {
+        o.hidden_at.push_back(!seen_now[k] && last_tag[k] ? std::optional(last_tag[k]->second) : std::nullopt);
       }
-      if (c_M_w) draw_axes(img, camera.cam, *c_M_w, 0.1, thick);
-      for (const vp::ItemEstimate& item : estimate.items) {
-        const auto it = slot.find(item.name);
-        if (it == slot.end() || item.c_M_o[2][3] <= 0) continue;
-        const auto p = project_point(camera.cam, item.c_M_o, 0, 0, 0);
-        std::string text = item.name;
-        if (!it->second.first) {
-          const std::string& l = labels[it->second.second];
-          text += ": " + (l.empty() ? out.objects[it->second.second].registry_class : l);
-        }
-        draw_label(img, text, cv::Point(int(p.x) + 8, int(p.y) + 8),
-                   it->second.first ? cv::Scalar(255, 255, 0) : cv::Scalar(255, 255, 255), thick);
-      }
-      for (std::size_t k = 0; k < match.objects.size(); ++k) {  // hidden: where last seen
-        if (seen_now[k] || labels[k].empty() || (*last_tag[k]).second[2][3] <= 0) continue;
-        const auto p = project_point(camera.cam, last_tag[k]->second, 0, 0, 0);
-        draw_label(img, out.objects[k].name + " (hidden): " + labels[k], cv::Point(int(p.x) + 8, int(p.y) + 8),
-                   cv::Scalar(200, 200, 255), thick);
-      }
-      char banner[96];
-      std::snprintf(banner, sizeof banner, "frame %d  t %.2f s  %s", frame, t,
-                    model ? "classes/actions: model" : "classes: scene file (no model)");
-      draw_label(img, banner, cv::Point(4, 4), cv::Scalar(255, 255, 255), thick);
-      writer->write(img);
+      overlays.push_back(std::move(o));
     }
+    previous = bgr.clone();
     ++out.frames;
     bar->advance(1);
   }
   bar->finish();
   out.duration_s = out.frames / out.fps;
+  if (model) {
+    // The handling order: when each object was first followed in the gripper, else first seen
+    // away from its start; objects neither followed nor moved were not handled.
+    std::vector<std::pair<int, std::size_t>> when;
+    for (std::size_t k = 0; k < match.objects.size(); ++k) {
+      const int f = first_followed[k] >= 0 ? first_followed[k] : first_moved[k];
+      if (f >= 0) when.emplace_back(f, k);
+    }
+    std::sort(when.begin(), when.end());
+    for (const auto& [f, k] : when) out.handling_order.push_back(k);
+    const std::size_t phases = model->info().heads.at(static_cast<std::size_t>(action_head)).classes.size();
+    out.segmentation = segment_phases(action_probabilities, out.handling_order, phases, config.segmentation);
+    const auto first = first_frames(out.segmentation, match.objects.size(), phases);
+    // A head trained to name the phase ahead names it before it begins.
+    const double ahead = model->info().action_lookahead_s;
+    for (std::size_t k = 0; k < match.objects.size(); ++k) {
+      for (std::size_t p = 0; p < phases && p < out.objects[k].phase_first_s.size(); ++p) {
+        out.objects[k].phase_first_s[p] =
+            first[k][p] < 0 ? -1.0 : std::min(out.duration_s, first[k][p] > 0 ? first[k][p] / out.fps + ahead : 0.0);
+      }
+    }
+  }
   out.unknown_tags.assign(unknown.begin(), unknown.end());
   for (std::size_t k = 0; k < out.objects.size(); ++k) {
     if (classified[k] > 0) {
@@ -337,7 +382,64 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
     region.size_y = b.inner_size[1];
     out.bins.push_back(region);
   }
-  if (writer) writer->commit();
+  if (!annotated.empty()) {
+    // Second pass: the video again, with each object's decoded phase (none outside its
+    // stretch of the handling).
+    AnnotationWriter writer(annotated, false, out.fps);
+    FrameSource again(video);
+    const auto draw_bar = start_progress(progress, "annotate", overlays.size());
+    std::size_t frame = 0;
+    while (frame < overlays.size() && again.next(&bgr, &source)) {
+      const FrameOverlay& o = overlays[frame];
+      const auto label = [&](std::size_t k) {
+        if (o.classes[k].empty()) return out.objects[k].registry_class;
+        std::string phase = "none";
+        if (frame < out.segmentation.size() && out.segmentation[frame].object == int(k)) {
+          phase = control::kPhaseNames[std::size_t(out.segmentation[frame].phase) % control::kPhaseCount];
+        }
+        return o.classes[k] + " / " + phase;
+      };
+      cv::Mat img = bgr.clone();
+      const int thick = line_thickness(img);
+      for (const vp::TrackedTag& tag : o.tags) {
+        const auto size = tag_size(tag.family, tag.id);
+        const bool world = registry.world_tag && registry.world_tag->id == tag.id &&
+                           registry.world_tag->family == tag.family;
+        draw_tag(img, tag, &camera.cam, world ? registry.world_tag->size_m : size.value_or(0.0), thick);
+      }
+      if (o.c_M_w) draw_axes(img, camera.cam, *o.c_M_w, 0.1, thick);
+      for (const auto& [name, c_M_o] : o.items) {
+        const auto it = slot.find(name);
+        if (it == slot.end() || c_M_o[2][3] <= 0) continue;
+        const auto p = project_point(camera.cam, c_M_o, 0, 0, 0);
+        const std::string text = it->second.first ? name : name + ": " + label(it->second.second);
+        draw_label(img, text, cv::Point(int(p.x) + 8, int(p.y) + 8),
+                   it->second.first ? cv::Scalar(255, 255, 0) : cv::Scalar(255, 255, 255), thick);
+      }
+      for (std::size_t k = 0; k < match.objects.size(); ++k) {  // hidden: followed, or where last seen
+        if (o.seen[k] || o.classes[k].empty() || !o.hidden_at[k] || (*o.hidden_at[k])[2][3] <= 0) continue;
+        if (o.followed[k]) {
+          const cv::Rect& r = *o.followed[k];
+          cv::rectangle(img, r, cv::Scalar(200, 200, 255), thick);
+          draw_label(img, out.objects[k].name + " (held): " + label(k), cv::Point(r.x + r.width + 4, r.y),
+                     cv::Scalar(200, 200, 255), thick);
+          continue;
+        }
+        const auto p = project_point(camera.cam, *o.hidden_at[k], 0, 0, 0);
+        draw_label(img, out.objects[k].name + " (hidden): " + label(k), cv::Point(int(p.x) + 8, int(p.y) + 8),
+                   cv::Scalar(200, 200, 255), thick);
+      }
+      char banner[96];
+      std::snprintf(banner, sizeof banner, "frame %zu  t %.2f s  %s", frame, double(frame) / out.fps,
+                    model ? "classes/actions: model" : "classes: scene file (no model)");
+      draw_label(img, banner, cv::Point(4, 4), cv::Scalar(255, 255, 255), thick);
+      writer.write(img);
+      ++frame;
+      draw_bar->advance(1);
+    }
+    draw_bar->finish();
+    writer.commit();
+  }
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }

@@ -28,6 +28,10 @@ struct ModelInfo {
   int epochs_trained = 0;
   /// Validation accuracy per head after the last epoch (empty without a validation split).
   std::vector<double> val_accuracy;
+  /// The action head names the phase this many seconds ahead of the frame (trained with
+  /// PolicyConfig::action_lookahead_s; model.json "training", or "recipe" of the bundled
+  /// model's script): a phase the head names at t begins at about t + this.
+  double action_lookahead_s = 0.0;
 };
 
 /// Reads `<dir>/model.json`. @throws std::runtime_error "model directory 'x' has no

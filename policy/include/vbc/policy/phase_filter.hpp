@@ -3,7 +3,7 @@
 /// Temporal filter of the action phase predicted frame by frame: a soft vote over a window of
 /// recent frames, under the phase order (a phase may only hold or move to the next one, and
 /// after the last comes the first again, for the next object). Flicker of the classifier never
-/// reaches the controller, and a phase is never skipped.
+/// reaches the controller, and a phase is never skipped unless `max_skip` allows it.
 
 #include <cstddef>
 #include <deque>
@@ -18,6 +18,10 @@ struct PhaseFilterConfig {
   double switch_share = 0.5;
   /// Enforce the phase order (otherwise the plain windowed vote is returned).
   bool ordered = true;
+  /// Phases the order may skip (>= 0): a later phase up to this many beyond the next one takes
+  /// over on the same majority when the next one has none. For recorded video, where a short
+  /// phase (the 0.4 s grasp) may never win a window; the controller keeps 0.
+  int max_skip = 0;
 
   /// @throws std::invalid_argument "PhaseFilterConfig::<field> = <v>. Violated constraint: ..."
   void validate() const;

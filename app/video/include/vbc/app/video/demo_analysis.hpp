@@ -5,7 +5,10 @@
 /// poses (SceneEstimator) and put in the world frame by the reference tag (the camera is taken
 /// as fixed: the last sighting of the world tag holds while it is hidden); with a model, the
 /// crop around each seen object (its projected bounding box, the ROI the recorder labels) is
-/// classified (object class and action phase, phases filtered per object by PhaseFilter).
+/// classified (object class and action phase, phases filtered per object by PhaseFilter; after
+/// the last frame, the phases of the whole demonstration are decoded in the order the objects
+/// were handled, segment_phases). While the gripper hides the handled object's tag its window
+/// follows it by appearance (HeldObjectTracker).
 /// Output: every object's world track (for extract_task), the start poses of objects (resting
 /// upright: the ray through the tag's centre meets the plane of the tag's resting height, as a
 /// small tag's distance is its least accurate part) and bins, class votes and the first time each filtered phase was seen; optionally an annotated
@@ -20,8 +23,10 @@
 #include "vbc/app/io/camera_file.hpp"
 #include "vbc/app/loop/progress.hpp"
 #include "vbc/app/video/demo_scene.hpp"
+#include "vbc/app/video/phase_segmentation.hpp"
 #include "vbc/app/video/task_extraction.hpp"
 #include "vbc/perception/scene_registry.hpp"
+#include "vbc/policy/phase_filter.hpp"
 #include "vbc/policy/policy_model.hpp"
 
 namespace vbc::app {
@@ -34,9 +39,17 @@ struct DemoAnalysisConfig {
   double quad_decimate = 1.0;  ///< tag detector quad decimation (>= 1)
   int threads = 1;             ///< tag detector threads
   /// While an object's tag is hidden (the gripper over it), the action head keeps looking at
-  /// the window where the tag was last seen, for up to this long [s] (>= 0): the grasp and
-  /// the lift happen there. Its class vote counts only frames that show the tag.
+  /// the window where the tag was last seen, for up to this long [s] (>= 0), or, for the object
+  /// being handled, the window that follows it (HeldObjectTracker). Its class vote counts
+  /// only frames that show the tag.
   double hidden_window_s = 3.0;
+  /// Each object's phase filter, frame by frame, for the annotated video's labels and to
+  /// tell the object being handled (HeldObjectTracker). Two phases may be skipped: the grasp
+  /// lasts 0.4 s and the lift 1 s, and the action head (trained to name the phase 0.3 s
+  /// ahead) may never give them a majority.
+  policy::PhaseFilterConfig phases = {7, 0.5, true, 2};
+  /// The phases of the whole video, decoded after its last frame (phase_first_s).
+  PhaseSegmentationConfig segmentation;
   /// @throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -52,7 +65,9 @@ struct DemoObject {
   std::vector<int> class_votes;
   /// Mean score of each class over the classified frames.
   std::vector<double> class_score;
-  /// First time [s] the object's filtered phase was each phase (kPhaseNames order), -1 never.
+  /// First time [s] of each phase (kPhaseNames order) in the decoded demonstration
+  /// (segment_phases over the whole video, in the handling order), -1 never: an object is in
+  /// no phase outside its stretch of the handling.
   std::vector<double> phase_first_s;
 };
 
@@ -67,6 +82,11 @@ struct DemoAnalysis {
   ObservedScene start;                    ///< start poses (SceneMatch order)
   std::vector<BinRegion> bins;            ///< footprints at the observed (else scenario) pose
   std::vector<std::string> model_object_classes;  ///< the model's, empty without a model
+  /// With a model: objects (indices into `objects`) in the order they were handled (first
+  /// followed in the gripper, else first seen away from their start), and the decoded phase of
+  /// every frame.
+  std::vector<std::size_t> handling_order;
+  std::vector<SegmentedFrame> segmentation;
   double wall_time_s = 0;
 };
 
