@@ -61,6 +61,33 @@ TEST(EpisodeRunner, StalledPhysicsEndsTheEpisodeAsAFailure) {
   EXPECT_EQ(idle.ticks_, 1);  // the first step stalled
 }
 
+// A policy that reports the class it decided for each tag id has it judged against the scene
+// (which it does not see): two of sort3's objects named, one rightly, one wrongly, and a tag
+// no object carries: 2 judged, 1 correct.
+class Classifying : public Idle {
+ public:
+  nlohmann::json episode_stats() const override { return {{"mine", {{"classified", classified}}}}; }
+  nlohmann::json classified;
+};
+
+TEST(EpisodeRunner, TheClassesAPolicyDecidedAreJudgedAgainstTheScene) {
+  Scenario s = sort3();
+  s.time_limit = 0.1;
+  const sim::SimConfig cell = sample_episode(s, 3);
+  ASSERT_GE(cell.objects.size(), 2u);
+  const std::string wrong = cell.objects[1].class_name == "box" ? "pen" : "box";
+  Classifying policy;
+  policy.classified = {{std::to_string(cell.objects[0].tag.id), cell.objects[0].class_name},
+                       {std::to_string(cell.objects[1].tag.id), wrong},
+                       {"999", "box"}};
+  EpisodeRunner runner(s);
+  const EpisodeResult r = runner.run(policy, 3);
+  ASSERT_TRUE(r.policy_stats.contains("mine")) << r.policy_stats.dump();
+  EXPECT_FALSE(r.policy_stats["mine"].contains("classified"));
+  EXPECT_EQ(r.policy_stats["mine"]["objects_classified"], 2);
+  EXPECT_EQ(r.policy_stats["mine"]["objects_classified_correctly"], 1);
+}
+
 TEST(EpisodeRunner, SeedsDrawDifferentButRepeatableEpisodes) {
   const Scenario s = sort3();
   const sim::SimConfig a = sample_episode(s, 5), b = sample_episode(s, 5), c = sample_episode(s, 6);

@@ -84,6 +84,26 @@ void Observation::need_all(std::size_t camera) const {
 
 namespace {
 
+// A policy that reports the object class it decided for each tag id (`classified`, the
+// learned policy's object head) has them judged here, against the scene it cannot see: the counts
+// replace the list, so that a report sums them over episodes.
+void judge_object_classes(nlohmann::json& stats, const std::vector<sim::ObjectConfig>& objects) {
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    if (!it.value().is_object() || !it.value().contains("classified")) continue;
+    int judged = 0, correct = 0;
+    for (const auto& [tag, cls] : it.value()["classified"].items()) {
+      for (const sim::ObjectConfig& o : objects) {
+        if (o.distractor || std::to_string(o.tag.id) != tag) continue;
+        ++judged;
+        correct += cls.get<std::string>() == o.class_name;
+      }
+    }
+    it.value().erase("classified");
+    it.value()["objects_classified"] = judged;
+    it.value()["objects_classified_correctly"] = correct;
+  }
+}
+
 // The profile's sub-stage of a physics step, by the objects the step must integrate.
 const char* physics_state_stage(const sim::World& world) {
   if (world.grasped_object() >= 0) return "physics/holding an object";
@@ -466,6 +486,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
   }
   result.success = all && result.arm_clear && !result.stalled;
   result.policy_stats = policy.episode_stats();
+  judge_object_classes(result.policy_stats, cfg.objects);
   if (writer) {
     // The report's record beside the frames: a rerun of the same `sim --record` reuses it.
     writer->finish(result.success,

@@ -268,8 +268,18 @@ nlohmann::json LearnedPolicy::episode_stats() const {
     by_phase[std::string(control::phase_name(phase))] = {{"cnn", ep_ ? ep_->decider->cnn_transitions(phase) : 0},
                                             {"fallback", ep_ ? ep_->decider->fallback_transitions(phase) : 0}};
   }
+  // The object head's decision on each object it classified (the vote's majority, before any
+  // later correction), by tag id (unique among a scene's object tags): the episode runner
+  // judges them against the scene.
+  nlohmann::json classified = nlohmann::json::object();
+  for (const Track& t : ep_ ? ep_->tracks : std::vector<Track>{}) {
+    if (t.class_frames < config_.class_frames || t.votes.empty()) continue;
+    const auto best = static_cast<std::size_t>(std::max_element(t.votes.begin(), t.votes.end()) - t.votes.begin());
+    classified[std::to_string(t.tag.id)] = ep_->classes.classes[best];
+  }
   return {{"learned",
            {{"phase_transitions", {{"cnn", cnn}, {"fallback", fallback}, {"from", by_phase}}},
+            {"classified", classified},
             {"scene_frames", scene_frames_ - episode_scene_frames0_},
             {"crops", crops_ - episode_crops0_},
             {"objects_given_up", given_up_ - episode_given_up0_},
