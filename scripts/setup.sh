@@ -13,7 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev libmujoco-dev
   libopenmpi-dev openmpi-bin
   libgloo-dev libopenblas0-openmp
-  ffmpeg time
+  ffmpeg time jq
   clang-14 libclang-rt-14-dev lld-14   # the fuzz preset: clang, libFuzzer, sanitizers, linker
 )
 
