@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../support/demo_labels.hpp"
 #include "../support/run_command.hpp"
 
 namespace vbc {
@@ -26,18 +26,9 @@ const fs::path kDemo = fs::path(VBC_ASSETS_DIR) / "demo";
 
 // Objects in the order the demonstrator released them (frames.csv).
 std::vector<std::string> released_order() {
-  std::ifstream csv(kDemo / "frames.csv");
-  std::string line;
-  std::getline(csv, line);
   std::vector<std::string> order;
-  while (std::getline(csv, line)) {
-    std::stringstream ss(line);
-    std::string frame, t, action, target;
-    std::getline(ss, frame, ',');
-    std::getline(ss, t, ',');
-    std::getline(ss, action, ',');
-    std::getline(ss, target, ',');
-    if (action == "release" && std::find(order.begin(), order.end(), target) == order.end()) order.push_back(target);
+  for (const test::DemoLabel& r : test::demo_labels(kDemo / "frames.csv")) {
+    if (r.action == "release" && std::find(order.begin(), order.end(), r.target) == order.end()) order.push_back(r.target);
   }
   return order;
 }

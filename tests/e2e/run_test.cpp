@@ -18,6 +18,7 @@
 #include <opencv2/videoio.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "../support/demo_labels.hpp"
 #include "../support/run_command.hpp"
 #include "../support/short_scenario.hpp"
 #include "vbc/app/io/registry_file.hpp"
@@ -47,30 +48,6 @@ std::ostream& operator<<(std::ostream& os, const Step& s) { return os << s.objec
 // The demonstrated task from the episode's labels: objects in the order the demonstrator
 // released them (frames.csv, before frame `frames`), each into the bin of its class (the
 // demonstration succeeded: episode.json).
-// One row of the demonstration's own labels (frames.csv): its first four columns.
-struct DemoLabel {
-  int frame;
-  double t;
-  std::string action, target;  // target empty in the last frames, when all is done
-};
-
-std::vector<DemoLabel> demo_labels() {
-  std::ifstream csv(kDemo / "frames.csv");
-  std::string line;
-  std::getline(csv, line);
-  std::vector<DemoLabel> rows;
-  while (std::getline(csv, line)) {
-    std::stringstream ss(line);
-    std::string frame, t, action, target;
-    std::getline(ss, frame, ',');
-    std::getline(ss, t, ',');
-    std::getline(ss, action, ',');
-    std::getline(ss, target, ',');
-    rows.push_back({std::stoi(frame), std::stod(t), action, target});
-  }
-  return rows;
-}
-
 // The first time of each (object, phase), and the objects in the order they were handled.
 struct DemoPhases {
   std::map<std::pair<std::string, std::string>, double> first_s;
@@ -79,7 +56,7 @@ struct DemoPhases {
 
 DemoPhases demo_phases() {
   DemoPhases d;
-  for (const DemoLabel& r : demo_labels()) {
+  for (const test::DemoLabel& r : test::demo_labels(kDemo / "frames.csv")) {
     if (r.target.empty()) continue;
     d.first_s.emplace(std::make_pair(r.target, r.action), r.t);
     if (d.order.empty() || d.order.back() != r.target) d.order.push_back(r.target);
@@ -102,7 +79,7 @@ std::vector<Step> ground_truth(int frames = 1 << 30) {
     }
   }
   std::vector<Step> steps;
-  for (const DemoLabel& r : demo_labels()) {
+  for (const test::DemoLabel& r : test::demo_labels(kDemo / "frames.csv")) {
     if (r.frame >= frames) break;
     if (r.action != "release") continue;
     if (std::none_of(steps.begin(), steps.end(), [&](const Step& s) { return s.object == r.target; })) {

@@ -272,7 +272,8 @@ nlohmann::json LearnedPolicy::episode_stats() const {
   // later correction), by tag id (unique among a scene's object tags): the episode runner
   // judges them against the scene.
   nlohmann::json classified = nlohmann::json::object();
-  for (const Track& t : ep_ ? ep_->tracks : std::vector<Track>{}) {
+  for (std::size_t k = 0; ep_ && k < ep_->tracks.size(); ++k) {
+    const Track& t = ep_->tracks[k];
     if (t.class_frames < config_.class_frames || t.votes.empty()) continue;
     const auto best = static_cast<std::size_t>(std::max_element(t.votes.begin(), t.votes.end()) - t.votes.begin());
     classified[std::to_string(t.tag.id)] = ep_->classes.classes[best];

@@ -11,8 +11,9 @@
 /// follows it by appearance (HeldObjectTracker).
 /// Output: every object's world track (for extract_task), the start poses of objects (resting
 /// upright: the ray through the tag's centre meets the plane of the tag's resting height, as a
-/// small tag's distance is its least accurate part) and bins, class votes and the first time each filtered phase was seen; optionally an annotated
-/// copy of the video.
+/// small tag's distance is its least accurate part) and bins, class votes, the handling order
+/// and the first time of each decoded phase; optionally an annotated copy of the video, drawn
+/// in a second pass with the decoded phases.
 
 #include <cstddef>
 #include <filesystem>
@@ -43,10 +44,11 @@ struct DemoAnalysisConfig {
   /// being handled, the window that follows it (HeldObjectTracker). Its class vote counts
   /// only frames that show the tag.
   double hidden_window_s = 3.0;
-  /// Each object's phase filter, frame by frame, for the annotated video's labels and to
-  /// tell the object being handled (HeldObjectTracker). Two phases may be skipped: the grasp
-  /// lasts 0.4 s and the lift 1 s, and the action head (trained to name the phase 0.3 s
-  /// ahead) may never give them a majority.
+  /// Each object's phase filter, frame by frame: it tells the object being handled (filtered
+  /// phase descend to place: HeldObjectTracker follows it once its tag is hidden). Two phases
+  /// may be skipped: the grasp lasts 0.4 s and the lift 1 s, and the action head (trained to
+  /// name the phase 0.3 s ahead) may never give them a majority. The reported phases and the
+  /// annotated video's labels come from the decoding (`segmentation`), not from it.
   policy::PhaseFilterConfig phases = {7, 0.5, true, 2};
   /// The phases of the whole video, decoded after its last frame (phase_first_s).
   PhaseSegmentationConfig segmentation;

@@ -4,8 +4,9 @@
 /// demonstration gives no kinematics, so the window the action head reads follows the object by
 /// appearance: OpenCV's CSRT tracker, started on the object's projected box at its last tag
 /// sighting, follows the object (and the gripper closing on it) until the tag is seen again or
-/// the tracker loses it; the window keeps its size and its offset from the object. Only the object being handled is followed (the caller decides): an idle object
-/// that the arm merely passes in front of would drag its window along with the arm.
+/// the tracker loses it; the window keeps its size and its offset from the object. Only the
+/// object being handled is followed (the caller decides): an idle object that the arm merely
+/// passes in front of would drag its window along with the arm.
 
 #include <memory>
 #include <optional>

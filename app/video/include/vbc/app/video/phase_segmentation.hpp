@@ -24,7 +24,7 @@ struct PhaseSegmentationConfig {
   /// Log-probability charged per skipped phase (<= 0): a skip must be bought by frames that fit
   /// the later phase better by this much in all.
   double skip_cost = -8.0;
-  int max_skip = 2;         ///< phases a step may skip, within one object (>= 0)
+  int max_skip = 2;         ///< phases of the chain a step may skip, an object's end included (>= 0)
   double floor = 1e-4;      ///< probabilities below this count as this (> 0)
   /// The phase whose window cannot tell it from no phase at all, against which every frame's
   /// phases are scored: the approach (0).
@@ -35,7 +35,7 @@ struct PhaseSegmentationConfig {
 
 /// One frame of the decoded demonstration.
 struct SegmentedFrame {
-  int object = -1;  ///< index into the caller's objects; -1 before the first object's stretch
+  int object = -1;  ///< index into the caller's objects; -1 only when no object was handled
   int phase = -1;   ///< 0 .. phase_count - 1
 };
 
