@@ -26,6 +26,9 @@
 #   LOOKAHEAD [0.3]              the action head learns the phase this many seconds ahead
 #                                (`vbc train --action-lookahead`): with the goal dwell, the
 #                                frames at and just before a goal name the next phase
+#   WINDOW [tag]                 the frames' window (`vbc collect --window`): tag (moves with the
+#                                tag) or table (stands on the table, up past the approaching
+#                                gripper; stretched to the input)
 #   GREY [1]                     1: train on luminance (`vbc train --grey`), so the model cannot
 #                                tell objects by colour; 0: RGB
 #   HUE [0]                      hue-rotation augmentation in degrees. Off: the family's colours
@@ -35,8 +38,9 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${VBC_BUILD_DIR:-build}"
-vbc="$root/$build_dir/bin/vbc"
-work="${WORK:-$root/$build_dir/default-model}"
+[[ "$build_dir" == /* ]] || build_dir="$root/$build_dir"
+vbc="$build_dir/bin/vbc"
+work="${WORK:-$build_dir/default-model}"
 demonstrator="${DEMONSTRATOR:-expert}"
 episodes="${EPISODES:-60}"
 test_episodes="${TEST_EPISODES:-6}"
@@ -48,6 +52,7 @@ threads="${THREADS:-2}"
 hue="${HUE:-0}"
 dwell="${DWELL:-0.5}"
 lookahead="${LOOKAHEAD:-0.3}"
+window="${WINDOW:-tag}"
 grey_flag=(); [[ "${GREY:-1}" == "1" ]] && grey_flag=(--grey)
 scenario="${SCENARIO:-$root/assets/scenarios/family_train.yaml}"
 dest="${DEST:-$root/assets/models/default}"
@@ -64,7 +69,7 @@ export OMP_WAIT_POLICY=PASSIVE
 collect() {
   local out=$1 first=$2 count=$3
   "$vbc" collect --scenario "$scenario" --policy "$demonstrator" --seed "$first" --episodes "$count" \
-    $( [[ "$demonstrator" == expert ]] && echo --goal-dwell "$dwell" ) --jobs "$jobs" --out "$out" --json "$work/collect_$(basename "$out").json" >"$work/collect_$(basename "$out").log" 2>&1
+    $( [[ "$demonstrator" == expert ]] && echo --goal-dwell "$dwell" ) --window "$window" --jobs "$jobs" --out "$out" --json "$work/collect_$(basename "$out").json" >"$work/collect_$(basename "$out").log" 2>&1
 }
 
 echo "collecting $episodes training and $test_episodes held-out episodes ($demonstrator)"
@@ -87,9 +92,9 @@ mkdir -p "$dest"
 cp "$work/model/model.onnx" "$dest/model.onnx"
 jq --arg d "$demonstrator" --arg sc "$(basename "$scenario" .yaml)" --argjson n "$episodes" --argjson s "$train_seed" \
   --argjson tn "$test_episodes" --argjson ts "$test_seed" --slurpfile e "$work/eval.json" \
-  --argjson dw "$dwell" --argjson la "$lookahead" --argjson g "$( [[ ${#grey_flag[@]} -gt 0 ]] && echo true || echo false )" \
+  --argjson dw "$dwell" --argjson la "$lookahead" --argjson g "$( [[ ${#grey_flag[@]} -gt 0 ]] && echo true || echo false )" --arg w "$window" \
   '. + {demonstrations: {scenario: $sc, policy: $d, episodes: $n, first_seed: $s, goal_dwell_s: $dw},
-        recipe: {action_lookahead_s: $la, grey: $g},
+        recipe: {action_lookahead_s: $la, grey: $g, window: $w},
         held_out: {episodes: $tn, first_seed: $ts,
                    accuracy: [$e[0].heads[] | {head: .name, accuracy, samples}]}}' \
   "$work/model/model.json" >"$dest/model.json"

@@ -70,6 +70,10 @@ CameraSpec camera_from_json(const json& j, const fs::path& file) {
 
 }  // namespace
 
+bool is_roi_kind(const std::string& roi) {
+  return roi == "object_box" || roi == "object_window" || roi == "table_window";
+}
+
 DatasetInfo read_dataset_info(const fs::path& root) {
   const fs::path file = root / "dataset.json";
   if (!fs::is_regular_file(file)) {
@@ -97,8 +101,9 @@ DatasetInfo read_dataset_info(const fs::path& root) {
   for (const auto& c : j.value("cameras", json::array())) info.cameras.push_back(camera_from_json(c, file));
   info.source = optional_field(j, "source", std::string{}, file);
   info.roi = optional_field(j, "roi", std::string("object_box"), file);
-  if (info.roi != "object_box" && info.roi != "object_window") {
-    throw std::runtime_error("'" + file.string() + "': roi must be \"object_box\" or \"object_window\", not \"" + info.roi + "\"");
+  if (!is_roi_kind(info.roi)) {
+    throw std::runtime_error("'" + file.string() + "': roi must be \"object_box\", \"object_window\" or \"table_window\", not \"" +
+                             info.roi + "\"");
   }
   return info;
 }

@@ -28,6 +28,7 @@ std::string describe(const Shape& s) {
 std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::size_t>& indices,
                                  int size, double margin, int threads,
                                  const LoadProgress& progress, int channels) {
+  const bool square = square_crop(data.roi);  // a tall window is stretched to the input
   // Work units: one per video file (its frames in order), one per still image.
   std::map<std::string, std::vector<std::size_t>> videos;  // file -> positions in `indices`
   std::vector<std::size_t> stills;
@@ -73,7 +74,7 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
               }
               ++at;
             }
-            out[p] = crop_to_input(frame, s.roi, margin, size, channels);
+            out[p] = crop_to_input(frame, s.roi, margin, size, channels, square);
           }
         } else {
           const std::size_t p = pos[0];
@@ -89,7 +90,7 @@ std::vector<cv::Mat> load_inputs(const Dataset& data, const std::vector<std::siz
             }
           }
           shapes[p] = {img.rows, img.cols, img.channels()};
-          out[p] = crop_to_input(img, s.roi, margin, size, channels);
+          out[p] = crop_to_input(img, s.roi, margin, size, channels, square);
         }
         // Counted under the lock, so the callback sees a non-decreasing count.
         std::lock_guard<std::mutex> lock(progress_mutex);

@@ -31,7 +31,7 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
     info.input_size = get_number<int>(j.at("input_size"));
     info.roi_margin = j.at("roi_margin").get<double>();
     info.roi = j.value("roi", std::string("object_box"));
-    if (info.roi != "object_box" && info.roi != "object_window") throw std::runtime_error("roi must be object_box or object_window");
+    if (!is_roi_kind(info.roi)) throw std::runtime_error("roi must be object_box, object_window or table_window");
     info.channels = j.contains("channels") ? get_number<int>(j["channels"]) : 3;  // absent before grey input
     if (info.channels != 1 && info.channels != 3) throw std::runtime_error("channels must be 1 or 3");
     const auto& n = j.at("normalisation");
@@ -82,7 +82,8 @@ std::string model_info_json(const ModelInfo& info) {
   j["input_size"] = info.input_size;
   j["channels"] = info.channels;
   j["input"] = {{"layout", "NCHW"}, {"channels", info.channels == 1 ? "grey" : "RGB"}, {"scale", "x / 255"},
-                {"crop", "square around the ROI, side = max(w, h) * (1 + 2 roi_margin)"}};
+                {"crop", square_crop(info.roi) ? "square around the ROI, side = max(w, h) * (1 + 2 roi_margin)"
+                                               : "the ROI grown by roi_margin of its sides, stretched to the square input"}};
   j["roi_margin"] = info.roi_margin;
   j["roi"] = info.roi;
   if (info.channels == 1) {

@@ -43,11 +43,12 @@ PolicyModel PolicyModel::load(const fs::path& dir) {
 const ModelInfo& PolicyModel::info() const { return impl_->info; }
 
 cv::Mat PolicyModel::crop(const cv::Mat& frame, const cv::Rect& roi) const {
-  return crop_to_input(frame, roi, impl_->info.roi_margin, impl_->info.input_size, impl_->info.channels);
+  return crop_to_input(frame, roi, impl_->info.roi_margin, impl_->info.input_size, impl_->info.channels,
+                       square_crop(impl_->info.roi));
 }
 
 cv::Rect PolicyModel::crop_source(const cv::Size& frame_size, const cv::Rect& roi) const {
-  return vbc::policy::crop_source(roi, impl_->info.roi_margin, frame_size);
+  return vbc::policy::crop_source(roi, impl_->info.roi_margin, frame_size, square_crop(impl_->info.roi));
 }
 
 std::vector<cv::Mat> PolicyModel::predict(const std::vector<cv::Mat>& crops) {

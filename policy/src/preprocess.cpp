@@ -10,8 +10,15 @@
 
 namespace vbc::policy {
 
-cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size) {
+bool square_crop(const std::string& roi_kind) { return roi_kind != "table_window"; }
+
+cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size, bool square) {
   if (roi.width <= 0 || roi.height <= 0) return cv::Rect(cv::Point(0, 0), image_size);
+  if (!square) {
+    const int mx = static_cast<int>(std::lround(roi.width * margin));
+    const int my = static_cast<int>(std::lround(roi.height * margin));
+    return {roi.x - mx, roi.y - my, roi.width + 2 * mx, roi.height + 2 * my};
+  }
   const double side = std::max(roi.width, roi.height) * (1.0 + 2.0 * margin);
   const int s = std::max(1, static_cast<int>(std::lround(side)));
   const double cx = roi.x + roi.width / 2.0;
@@ -41,21 +48,21 @@ cv::Mat convert_channels(const cv::Mat& image, int channels) {
 
 }  // namespace
 
-cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size) {
-  const cv::Rect region = crop_region(roi, margin, image_size);
+cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size, bool square) {
+  const cv::Rect region = crop_region(roi, margin, image_size, square);
   const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), image_size);
   if (inside.area() > 0 || image_size.area() == 0) return inside;
   // Wholly outside: the nearest pixel, replicated by crop_to_input.
   return cv::Rect(std::clamp(region.x, 0, image_size.width - 1), std::clamp(region.y, 0, image_size.height - 1), 1, 1);
 }
 
-cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, int size, int channels) {
+cv::Mat crop_to_input(const cv::Mat& image, const cv::Rect& roi, double margin, int size, int channels, bool square) {
   if (image.empty()) throw std::invalid_argument("crop_to_input: empty image");
   if (image.depth() != CV_8U) throw std::invalid_argument("crop_to_input: the image must be 8-bit");
   if (channels != 1 && channels != 3) throw std::invalid_argument("crop_to_input: channels must be 1 or 3");
   const cv::Mat bgr = convert_channels(image, channels);
-  const cv::Rect region = crop_region(roi, margin, bgr.size());
-  const cv::Rect source = crop_source(roi, margin, bgr.size());
+  const cv::Rect region = crop_region(roi, margin, bgr.size(), square);
+  const cv::Rect source = crop_source(roi, margin, bgr.size(), square);
   cv::Mat crop;
   if (source == region) {
     crop = bgr(region);

@@ -6,6 +6,9 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -111,6 +114,49 @@ TEST_F(CollectCli, WristVideoBesideTheSceneVideo) {
   EXPECT_EQ(frame.rows, 240);
   // The wrist camera looks down at the table: a lit image, not an empty one.
   EXPECT_GT(cv::mean(frame)[0], 20.0);
+}
+
+// The rows of frames.csv's roi_y, roi_h (the window's top row and height) of every frame.
+std::vector<std::pair<int, int>> window_rows(const fs::path& episode) {
+  std::ifstream csv(episode / "frames.csv");
+  std::string line;
+  std::getline(csv, line);  // frame,t,action,target_object,target_class,roi_x,roi_y,roi_w,roi_h,...
+  std::vector<std::pair<int, int>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    rows.emplace_back(std::stoi(cells.at(6)), std::stoi(cells.at(8)));
+  }
+  return rows;
+}
+
+// --window table: the dataset says so, and every frame's window reaches from under the tag
+// window's bottom (the table under the object) to well above its top; a dataset of the other
+// window is not resumed with it.
+TEST_F(CollectCli, TheTableWindowStandsOnTheTableUnderTheObject) {
+  auto r = run_command(collect(1));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(vbc() + " collect --scenario " + (dir_ / "short.yaml").string() +
+                  " --policy scripted --seed 7 --episodes 1 --window table --out " + (dir_ / "table").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir_ / "data" / "dataset.json"))["roi"], "object_window");
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir_ / "table" / "dataset.json"))["roi"], "table_window");
+  const auto tag = window_rows(dir_ / "data" / "episodes" / "000000");
+  const auto table = window_rows(dir_ / "table" / "episodes" / "000000");
+  ASSERT_EQ(tag.size(), table.size());
+  ASSERT_FALSE(tag.empty());
+  for (std::size_t k = 0; k < tag.size(); ++k) {
+    EXPECT_LT(table[k].first, tag[k].first - 20) << "frame " << k;  // higher top
+    EXPECT_GE(table[k].first + table[k].second, tag[k].first + tag[k].second) << "frame " << k;
+    EXPECT_GT(table[k].second, 1.5 * tag[k].second) << "frame " << k;
+  }
+  r = run_command(vbc() + " collect --scenario " + (dir_ / "short.yaml").string() +
+                  " --policy scripted --seed 8 --episodes 1 --window table --out " + (dir_ / "data").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("not table_window"));
+  r = run_command(vbc() + " collect --window wide --out " + (dir_ / "x").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
 // Every file of a dataset, by relative path, with its bytes.

@@ -16,6 +16,28 @@ TEST(CropRegion, SquareCentredOnTheRoiWithTheMargin) {
   EXPECT_EQ(crop_region({}, 0.25, {200, 100}), cv::Rect(0, 0, 200, 100));
 }
 
+TEST(CropRegion, AStretchedCropIsTheRoiGrownByTheMarginOfEachSide) {
+  // 40 x 20 at (50, 30), margin 0.25: 10 px left and right, 5 px above and below.
+  EXPECT_EQ(crop_region({50, 30, 40, 20}, 0.25, {200, 100}, false), cv::Rect(40, 25, 60, 30));
+  EXPECT_EQ(crop_region({50, 30, 40, 20}, 0.0, {200, 100}, false), cv::Rect(50, 30, 40, 20));
+  EXPECT_TRUE(square_crop("object_window"));
+  EXPECT_TRUE(square_crop("object_box"));
+  EXPECT_FALSE(square_crop("table_window"));
+}
+
+TEST(CropToInput, AStretchedCropShowsTheWholeRoiAndNothingBeside) {
+  // A tall ROI (20 x 60) over a red column on blue: stretched, the input is all red; the
+  // square crop (60 x 60 about it) also shows the blue either side.
+  cv::Mat img(100, 200, CV_8UC3, cv::Scalar(255, 0, 0));
+  img(cv::Rect(90, 20, 20, 60)).setTo(cv::Scalar(0, 0, 255));
+  const cv::Mat stretched = crop_to_input(img, {90, 20, 20, 60}, 0.0, 16, 3, false);
+  ASSERT_EQ(stretched.size(), cv::Size(16, 16));
+  EXPECT_EQ(cv::mean(stretched), cv::Scalar(0, 0, 255, 0));
+  const cv::Mat square = crop_to_input(img, {90, 20, 20, 60}, 0.0, 16, 3, true);
+  EXPECT_NEAR(cv::mean(square)[2], 255.0 / 3, 2.0);
+  EXPECT_EQ(crop_source({90, 20, 20, 60}, 0.0, {200, 100}, false), cv::Rect(90, 20, 20, 60));
+}
+
 TEST(CropToInput, CropsTheRoiAndPadsWithTheBorder) {
   // Left half red, right half blue (BGR); an ROI on the left half gives a red crop.
   cv::Mat img(100, 200, CV_8UC3, cv::Scalar(255, 0, 0));

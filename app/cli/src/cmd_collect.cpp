@@ -36,6 +36,7 @@ struct CollectOptions {
   std::string json;
   std::string shard;  // "i/N"; empty: from the environment
   bool wrist = false;
+  std::string window = "tag";  // the frames' window: tag (object_window) or table (table_window)
   int jobs = 0;  // 0: all cores
   // The expert's hold at each goal; the default gives the learned policy's CNN the frames it
   // sees while its skill waits at a goal (ExpertConfig::goal_dwell_s).
@@ -71,6 +72,7 @@ int run_collect(const CollectOptions& o) {
   spec.seeds = todo;
   spec.run.record_dir = o.out;
   spec.run.record_wrist = o.wrist;
+  spec.run.record_roi = o.window == "table" ? "table_window" : "object_window";
   spec.jobs = o.jobs > 0 ? o.jobs : default_jobs(shard);
   if (spec.jobs > 1 && todo.size() > 1) spdlog::info("collect: {} worker processes", spec.jobs);
   const EvaluationResult run = todo.empty() ? EvaluationResult{} : run_evaluation(spec, terminal_progress());
@@ -115,6 +117,11 @@ void add_collect_command(CLI::App& root, CommandBody& body) {
       ->check(CLI::Range(0.0, 10.0))->capture_default_str()
       ->each([o](const std::string&) { o->goal_dwell_given = true; });
   cmd->add_flag("--wrist", o->wrist, "also record the wrist camera (wrist.mp4 in each episode)");
+  cmd->add_option("--window", o->window,
+                  "the window frames.csv's roi_* frame around the target: tag (moves with its tag, "
+                  "11 cm over it) or table (stands on the table under it, 34 cm tall: the lift and "
+                  "the approaching gripper show; models trained on it stretch it to their input)")
+      ->check(CLI::IsMember({"tag", "table"}))->capture_default_str();
   cmd->add_option("--json", o->json, "write a JSON report to FILE ('-' = stdout)");
   cmd->add_option("--jobs,-j", o->jobs,
                   "worker processes recording episodes in parallel (default: all cores); episode "

@@ -160,6 +160,7 @@ struct EpisodeRunner::Impl {
   bool video_frames = false;
   int scene_camera = -1;
   int wrist_camera = -1;  // recorded only with options.record_wrist
+  ObjectWindow record_window;  // of options.record_roi
   // The scenario as a ground-truth policy is told it this episode (the drawn cell and camera
   // poses), and the previous episode's, which a policy may still read while it is reset.
   std::unique_ptr<Scenario> episode_scenario, previous_scenario;
@@ -187,6 +188,12 @@ EpisodeRunner::EpisodeRunner(Scenario scenario, RunOptions options)
                                   "': --wrist needs a wrist camera (cameras[].mount: wrist)");
     }
   }
+  const std::optional<ObjectWindow> window = window_of_roi(impl_->options.record_roi);
+  if (!window) {
+    throw std::invalid_argument("RunOptions::record_roi = '" + impl_->options.record_roi +
+                                "'. Violated constraint: object_window or table_window");
+  }
+  impl_->record_window = *window;
   if (impl_->options.video_every < 1) {
     throw std::invalid_argument("RunOptions::video_every = " + std::to_string(impl_->options.video_every) +
                                 ". Violated constraint: video_every >= 1");
@@ -273,7 +280,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
     info.cameras.push_back(camera_spec(sc.cameras[m.scene_camera]));
     if (m.wrist_camera >= 0) info.cameras.push_back(camera_spec(sc.cameras[m.wrist_camera]));
     info.source = "vbc sim --policy " + policy.name();
-    info.roi = "object_window";
+    info.roi = m.options.record_roi;
     policy::EpisodeInfo ep;
     ep.seed = seed;
     ep.scenario = sc.name;
@@ -416,7 +423,7 @@ EpisodeResult EpisodeRunner::run(Policy& policy, std::uint64_t seed, std::option
           const sim::CameraView& view = scene.cameras[m.scene_camera].view;
           const vpHomogeneousMatrix w_M_tag = world.w_M_o(i) * sim::object_M_tag(cfg.objects[i]);
           labels.roi_px = project_object_window(view.w_M_c.inverse(), w_M_tag.getTranslationVector(), view.cam,
-                                                cv::Size(int(view.width), int(view.height)));
+                                                cv::Size(int(view.width), int(view.height)), m.record_window);
         }
         const vpColVector q = world.arm().q(), dq = world.arm().qdot();
         labels.q.assign(q.data, q.data + q.size());

@@ -401,11 +401,12 @@ void LearnedPolicy::look(const Observation& obs) {
   std::vector<cv::Mat> crops;
   const cv::Size size(frame.cols, frame.rows);
   const vpHomogeneousMatrix s_M_w = w_M_s.inverse();
-  const bool windows = model_->net.info().roi == "object_window";
+  const std::optional<ObjectWindow> window = window_of_roi(model_->net.info().roi);
+  const bool windows = window.has_value();
   auto add_crop = [&](std::size_t k, bool target, const vpHomogeneousMatrix& w_M_tag, int framed_by) {
     cv::Rect roi;
     if (windows) {
-      roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size);
+      roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size, *window);
     } else {
       const int c = framed_by >= 0 ? framed_by : ep.tracks[k].cls();
       const sim::ObjectConfig& shape = ep.classes.geometry[static_cast<std::size_t>(c)];

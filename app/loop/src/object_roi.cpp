@@ -33,14 +33,29 @@ cv::Rect project_corners(const std::array<vpColVector, N>& c_p, const vpCameraPa
 
 }  // namespace
 
+ObjectWindow table_window() {
+  ObjectWindow w;
+  w.below = 0.02;
+  w.above = 0.34;
+  w.from_table = true;
+  return w;
+}
+
+std::optional<ObjectWindow> window_of_roi(const std::string& roi) {
+  if (roi == "object_window") return ObjectWindow{};
+  if (roi == "table_window") return table_window();
+  return std::nullopt;
+}
+
 cv::Rect project_object_window(const vpHomogeneousMatrix& c_M_w, const vpTranslationVector& w_p_tag,
                                const vpCameraParameters& cam, const cv::Size& image_size,
                                const ObjectWindow& window) {
   std::array<vpColVector, 8> c_p;
   const double w = window.half_width;
+  const double base = window.from_table ? 0.0 : w_p_tag[2];
   for (int k = 0; k < 8; ++k) {
     const vpColVector w_p({w_p_tag[0] + (k & 1 ? w : -w), w_p_tag[1] + (k & 2 ? w : -w),
-                           w_p_tag[2] + (k & 4 ? window.above : -window.below), 1.0});
+                           base + (k & 4 ? window.above : -window.below), 1.0});
     c_p[static_cast<std::size_t>(k)] = c_M_w * w_p;
   }
   return project_corners(c_p, cam, image_size);
@@ -48,7 +63,11 @@ cv::Rect project_object_window(const vpHomogeneousMatrix& c_M_w, const vpTransla
 
 cv::Rect project_tag_window(const std::optional<vpHomogeneousMatrix>& c_M_w, const vpHomogeneousMatrix& c_M_tag,
                             const vpCameraParameters& cam, const cv::Size& image_size, const ObjectWindow& window) {
-  if (!c_M_w) return project_object_window(c_M_tag, vpTranslationVector(), cam, image_size, window);
+  if (!c_M_w) {
+    ObjectWindow from_tag = window;
+    from_tag.from_table = false;
+    return project_object_window(c_M_tag, vpTranslationVector(), cam, image_size, from_tag);
+  }
   const vpHomogeneousMatrix w_M_tag = c_M_w->inverse() * c_M_tag;
   return project_object_window(*c_M_w, w_M_tag.getTranslationVector(), cam, image_size, window);
 }

@@ -197,7 +197,8 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
   std::optional<vpHomogeneousMatrix> c_M_w;
   // Per object: where its tag was last seen (c_M_t) and when.
   std::vector<std::optional<std::pair<double, vpHomogeneousMatrix>>> last_tag(match.objects.size());
-  const bool windows = model && model->info().roi == "object_window";
+  const std::optional<ObjectWindow> window = model ? window_of_roi(model->info().roi) : std::nullopt;
+  const bool windows = window.has_value();
   // The object being handled, while the gripper hides its tag: its window follows it by
   // appearance from the last sighting (its box and window then, in the frame before).
   std::vector<HeldObjectTracker> held(match.objects.size());
@@ -266,7 +267,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       // The model's own crop: the class-agnostic window, or (models trained before windows)
       // the object's projected box.
       const cv::Rect box = project_object_box(cell.objects[match.objects[k].scenario], c_M_o, camera.cam, bgr.size());
-      const cv::Rect roi = windows ? project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size()) : box;
+      const cv::Rect roi = windows ? project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size(), *window) : box;
       held[k].stop();
       last_box[k] = box;
       last_window[k] = roi;
@@ -287,7 +288,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       followed[k] = held[k].update(bgr);
       if (followed[k] && first_followed[k] < 0) first_followed[k] = frame;
       if (!followed[k] && t - last_tag[k]->first > config.hidden_window_s) continue;
-      const cv::Rect roi = followed[k] ? *followed[k] : project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size());
+      const cv::Rect roi = followed[k] ? *followed[k] : project_tag_window(c_M_w, last_tag[k]->second, camera.cam, bgr.size(), *window);
       if (roi.area() <= 0) continue;
       crops.push_back(model->crop(bgr, roi));
       crop_of.push_back(k);

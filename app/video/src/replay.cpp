@@ -158,9 +158,9 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       std::vector<std::size_t> of;
       for (std::size_t n = 0; n < seen.size(); ++n) {
         const vpHomogeneousMatrix o_M_t = registry.items[match.objects[seen[n].k].registry].tags.front().t_M_o.inverse();
+        const std::optional<ObjectWindow> window = window_of_roi(model->info().roi);
         const cv::Rect roi =
-            model->info().roi == "object_window"
-                ? project_tag_window(estimate.c_M_w, seen[n].c_M_o * o_M_t, camera.cam, bgr.size())
+            window ? project_tag_window(estimate.c_M_w, seen[n].c_M_o * o_M_t, camera.cam, bgr.size(), *window)
                 : project_object_box(cell.objects[match.objects[seen[n].k].scenario], seen[n].c_M_o, camera.cam, bgr.size());
         if (roi.area() <= 0) continue;
         crops.push_back(model->crop(bgr, roi));

@@ -46,10 +46,15 @@ struct DatasetInfo {
   std::vector<CameraSpec> cameras;          ///< "scene" first; "wrist" optional
   std::string source;                       ///< free text, e.g. "sim expert", "import"
   /// What frames.csv's roi_* frame: "object_window" (the class-agnostic window around the
-  /// target's tag, vbc's recorder) or "object_box" (the target's own projected box: datasets
-  /// recorded before windows, and the default when dataset.json does not say).
+  /// target's tag, vbc's recorder), "table_window" (the same, from the table up past the
+  /// approaching gripper: `vbc collect --window table`) or "object_box" (the target's own
+  /// projected box: datasets recorded before windows, and the default when dataset.json does
+  /// not say).
   std::string roi = "object_box";
 };
+
+/// Whether `roi` is one of DatasetInfo::roi's kinds.
+bool is_roi_kind(const std::string& roi);
 
 /// One row of `frames.csv`: the labels of one frame.
 struct FrameLabels {

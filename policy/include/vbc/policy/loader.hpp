@@ -23,7 +23,7 @@ namespace vbc::policy {
 /// Called with (done, total) as samples are decoded; may be empty.
 using LoadProgress = std::function<void(std::size_t, std::size_t)>;
 
-/// Decodes, crops (ROI + margin) and resizes `data.samples[indices[i]]` into element i of the
+/// Decodes, crops (ROI + margin; square or stretched as square_crop(data.roi) says) and resizes `data.samples[indices[i]]` into element i of the
 /// result (size x size 8-bit, BGR or with `channels` 1 grey) on `threads` threads. Videos are read sequentially, one
 /// file per thread at a time (cv::VideoCapture).
 /// @throws std::runtime_error naming the file for an unreadable image, a video shorter than

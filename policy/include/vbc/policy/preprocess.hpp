@@ -1,12 +1,13 @@
 #pragma once
 /// @file
-/// What the network sees: a square crop around the object's ROI with a margin, resized to the
-/// model input, normalised per channel with the training split's mean and standard deviation;
+/// What the network sees: a square crop around the object's ROI with a margin (or, for a tall
+/// window, the ROI itself stretched to the input's square), resized to the model input, normalised per channel with the training split's mean and standard deviation;
 /// and training-time augmentation. Training and inference share these functions, so the two
 /// cannot drift apart.
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -22,13 +23,20 @@ struct Normalisation {
   std::array<float, 3> std{0.25F, 0.25F, 0.25F};
 };
 
-/// The square region cropped for `roi`: centred on it, side = larger ROI side * (1 + 2 margin).
-/// An empty roi means the whole image (then the region is the image itself, not square).
-cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size);
+/// Whether crops of this ROI kind (DatasetInfo::roi) keep the ROI's aspect (a square around
+/// it) or stretch the ROI itself to the input: "table_window" stretches (a window from the
+/// table up past the approaching gripper is twice as tall as wide; its square would shrink the
+/// object to half the pixels), the others are square.
+bool square_crop(const std::string& roi_kind);
+
+/// The region cropped for `roi`: `square`: centred on it, side = larger ROI side * (1 + 2
+/// margin); else the ROI grown by margin * its side on each side. An empty roi means the whole
+/// image (then the region is the image itself, not square).
+cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size, bool square = true);
 
 /// The pixels of the image that crop_to_input() reads for `roi`: crop_region() inside the
 /// image, or its nearest pixel when the region lies wholly outside (empty for an empty image).
-cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size);
+cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_size, bool square = true);
 
 /// Crops `image_bgr` (8-bit, 1, 3 or 4 channels) to crop_region(), padding with the replicated
 /// border where the region leaves the image, and resizes to size x size (area interpolation
@@ -36,7 +44,7 @@ cv::Rect crop_source(const cv::Rect& roi, double margin, const cv::Size& image_s
 /// `channels` is 1 (colour converted with OpenCV's BGR2GRAY weights).
 /// @throws std::invalid_argument for an empty image, a non-8-bit one, or channels not 1 or 3.
 cv::Mat crop_to_input(const cv::Mat& image_bgr, const cv::Rect& roi, double margin, int size,
-                      int channels = 3);
+                      int channels = 3, bool square = true);
 
 /// Mean and standard deviation of every channel over all pixels of `images` (all BGR 8-bit
 /// or all grey 8-bit, any sizes); std is clamped to >= 1e-3. Grey images give the same value

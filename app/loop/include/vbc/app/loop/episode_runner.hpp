@@ -160,6 +160,9 @@ struct EpisodeResult {
 struct RunOptions {
   std::filesystem::path record_dir;  ///< if set: an episode dataset (policy::EpisodeWriter)
   bool record_wrist = false;         ///< the dataset also gets the wrist camera (wrist.mp4)
+  /// The window the dataset's frames.csv roi_* frame (policy::DatasetInfo::roi, window_of_roi):
+  /// "object_window" or "table_window" (`vbc collect --window`).
+  std::string record_roi = "object_window";
   std::filesystem::path video;       ///< if set: one scene-camera video of all episodes (mp4)
   /// The video gets every this many ticks (its frame rate: control_rate / video_every); a
   /// 640x480 render costs about 9 ms of CPU on llvmpipe, as much as the physics of a tick.

@@ -13,6 +13,7 @@
 /// gives them), for drawing.
 
 #include <optional>
+#include <string>
 
 #include <opencv2/core/types.hpp>
 #include <visp3/core/vpCameraParameters.h>
@@ -23,11 +24,26 @@
 namespace vbc::app {
 
 /// The metric box of project_object_window, in the world's axes (z up) around the tag centre.
+/// The default (ROI kind "object_window") moves with the tag; table_window() stands on the
+/// table under it.
 struct ObjectWindow {
   double half_width = 0.075;  ///< along world x and y [m]
   double below = 0.06;        ///< down from the tag centre (to the table under any object) [m]
   double above = 0.11;        ///< up from the tag centre (the gripper over the object) [m]
+  /// true: `below` and `above` are heights under and over the table top (the world's z = 0)
+  /// instead of offsets from the tag, so the box follows the object across the table but not
+  /// up: a lifted object rises in it, as the gripper descends into it.
+  bool from_table = false;
 };
+
+/// The window of ROI kind "table_window": from 2 cm under the table top to 34 cm over it, so
+/// that it holds the gripper at the end of approach (SkillConfig::approach_height, 20 cm over a
+/// tag up to 12 cm high), the lift (10 cm) and the retreat from a bin.
+ObjectWindow table_window();
+
+/// The window of a model's or dataset's ROI kind (policy::DatasetInfo::roi): object_window,
+/// table_window; nullopt for object_box (the object's own box, no window).
+std::optional<ObjectWindow> window_of_roi(const std::string& roi);
 
 /// @param[in] c_M_w  the world in the camera
 /// @param[in] w_p_tag  the centre of the object's tag in the world (x, y, z) [m]
@@ -38,7 +54,7 @@ cv::Rect project_object_window(const vpHomogeneousMatrix& c_M_w, const vpTransla
 
 /// The same window for a tag seen in a camera at c_M_tag: in the world's axes when the world's
 /// pose in the camera (c_M_w) is known, else in the tag's own axes (its z out of the face, up
-/// for a tag on an object's top).
+/// for a tag on an object's top; a from_table window's heights then count from the tag).
 cv::Rect project_tag_window(const std::optional<vpHomogeneousMatrix>& c_M_w, const vpHomogeneousMatrix& c_M_tag,
                             const vpCameraParameters& cam, const cv::Size& image_size,
                             const ObjectWindow& window = {});
