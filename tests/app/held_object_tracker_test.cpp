@@ -49,6 +49,24 @@ TEST(HeldObjectTracker, TheWindowFollowsTheCarriedObject) {
   EXPECT_FALSE(tracker.update(table));
 }
 
+TEST(HeldObjectTracker, AWindowStandingOnTheTableFollowsTheColumnsAlone) {
+  const cv::Mat table = noise_texture({640, 480}, 4);
+  cv::Mat object = noise_texture({40, 40}, 5);
+  cv::rectangle(object, cv::Rect(4, 4, 32, 32), cv::Scalar(230, 20, 20), 3);
+  const cv::Point start(300, 300);
+  const cv::Rect window(start.x - 30, start.y - 200, 100, 250);
+  HeldObjectTracker tracker;
+  tracker.start(frame_with_object(table, object, start), cv::Rect(start, object.size()), window, false);
+  for (int k = 1; k <= 40; ++k) {  // lifted, then carried right
+    const cv::Point at = k <= 20 ? start + cv::Point(0, -3 * k) : start + cv::Point(3 * (k - 20), -60);
+    const auto w = tracker.update(frame_with_object(table, object, at));
+    ASSERT_TRUE(w) << "frame " << k;
+    EXPECT_NEAR(w->x, window.x + (at.x - start.x), 3) << "frame " << k;
+    EXPECT_EQ(w->y, window.y) << "frame " << k;
+    EXPECT_EQ(w->size(), window.size());
+  }
+}
+
 TEST(HeldObjectTracker, ABoxOutsideTheFrameStartsNothing) {
   const cv::Mat table = noise_texture({320, 240}, 3);
   HeldObjectTracker tracker;

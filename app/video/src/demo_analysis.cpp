@@ -283,7 +283,7 @@ DemoAnalysis analyse_demo(const fs::path& video, const CameraFile& camera,
       const bool handled = last_phase[k] >= std::size_t(control::Phase::kDescend) &&
                            last_phase[k] < std::size_t(control::Phase::kRelease);
       if (handled && !held[k].active() && last_seen_frame[k] == frame - 1 && !previous.empty()) {
-        held[k].start(previous, last_box[k], last_window[k]);
+        held[k].start(previous, last_box[k], last_window[k], !window->from_table);
       }
       followed[k] = held[k].update(bgr);
       if (followed[k] && first_followed[k] < 0) first_followed[k] = frame;

@@ -15,7 +15,8 @@ namespace {
 cv::Point2d centre(const cv::Rect& r) { return {r.x + 0.5 * r.width, r.y + 0.5 * r.height}; }
 }  // namespace
 
-void HeldObjectTracker::start(const cv::Mat& frame, const cv::Rect& object_box, const cv::Rect& window) {
+void HeldObjectTracker::start(const cv::Mat& frame, const cv::Rect& object_box, const cv::Rect& window,
+                              bool follow_rows) {
   stop();
   const cv::Rect inside = object_box & cv::Rect(0, 0, frame.cols, frame.rows);
   if (inside.area() <= 0) return;
@@ -24,6 +25,7 @@ void HeldObjectTracker::start(const cv::Mat& frame, const cv::Rect& object_box, 
   tracker_->init(frame, inside);
   window_ = window;
   start_ = centre(inside);
+  follow_rows_ = follow_rows;
 }
 
 std::optional<cv::Rect> HeldObjectTracker::update(const cv::Mat& frame) {
@@ -34,7 +36,7 @@ std::optional<cv::Rect> HeldObjectTracker::update(const cv::Mat& frame) {
     return std::nullopt;
   }
   const cv::Point2d moved = centre(found) - start_;
-  return cv::Rect(window_.x + static_cast<int>(std::lround(moved.x)), window_.y + static_cast<int>(std::lround(moved.y)),
+  return cv::Rect(window_.x + static_cast<int>(std::lround(moved.x)), window_.y + (follow_rows_ ? static_cast<int>(std::lround(moved.y)) : 0),
                   window_.width, window_.height);
 }
 
