@@ -103,8 +103,8 @@ std::map<std::string, int> frames_per_phase(double dwell, const std::filesystem:
 }
 
 // With goal_dwell_s the expert holds at each goal, its frames already named after the next
-// phase: each phase after approach gains one dwell of frames (the hold at the goal before it),
-// approach none, and the episode lasts about 8 dwells longer (every goal but retreat's).
+// phase: each phase gains one dwell of frames (the hold at the goal before it; approach the
+// hold after the retreat), and the episode lasts about 9 dwells longer.
 TEST(ExpertPolicy, GoalDwellHoldsAtEachGoalUnderTheNextPhasesLabel) {
   const double dwell = 0.4, fps = only("red_box").control_rate;
   const auto tmp = std::filesystem::temp_directory_path();
@@ -113,11 +113,12 @@ TEST(ExpertPolicy, GoalDwellHoldsAtEachGoalUnderTheNextPhasesLabel) {
   const auto after = frames_per_phase(dwell, tmp / "vbc_expert_dwell_1", dwelling);
   EXPECT_TRUE(plain.success);
   EXPECT_TRUE(dwelling.success);
-  EXPECT_NEAR(dwelling.duration_s - plain.duration_s, 8 * dwell, 0.5);
-  for (const char* phase : {"pre_grasp", "descend", "grasp", "lift", "transport", "place", "release", "retreat"}) {
+  // A hold at each of the 9 goals, under the next phase's label: after the retreat, approach
+  // (the next object's, seen in this one's window).
+  EXPECT_NEAR(dwelling.duration_s - plain.duration_s, 9 * dwell, 0.5);
+  for (const char* phase : {"approach", "pre_grasp", "descend", "grasp", "lift", "transport", "place", "release", "retreat"}) {
     EXPECT_NEAR(after.at(phase) - before.at(phase), dwell * fps, 5) << phase;
   }
-  EXPECT_NEAR(after.at("approach"), before.at("approach"), 5);
 }
 
 TEST(ExpertPolicy, RefusesANegativeGoalDwell) {

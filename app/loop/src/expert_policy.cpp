@@ -430,11 +430,12 @@ Action ExpertPolicy::decide(const Observation& obs) {
           ep.object_over = true;
         }
       } else if (last.status == SkillStatus::kPhaseDone || ep.goal_since) {
-        if (ep.phase == Phase::kRetreat) {
-          ep.object_over = true;
-        } else {
-          if (!ep.goal_since) ep.goal_since = obs.t;
-          if (obs.t - *ep.goal_since >= config_.goal_dwell_s - 1e-9) {
+        if (!ep.goal_since) ep.goal_since = obs.t;
+        if (obs.t - *ep.goal_since >= config_.goal_dwell_s - 1e-9) {
+          if (ep.phase == Phase::kRetreat) {
+            ep.object_over = true;
+            ep.goal_since.reset();
+          } else {
             ep.phase = *control::next_phase(ep.phase);
           }
         }
@@ -580,8 +581,11 @@ Action ExpertPolicy::decide(const Observation& obs) {
     ep.last = cmd;
     action.qdot = cmd.qdot;
     action.gripper = cmd.gripper;
-    // Holding at a goal (goal_dwell_s), the expert has already decided the next phase.
-    action.phase = std::string(control::phase_name(ep.goal_since ? *control::next_phase(cmd.phase) : cmd.phase));
+    // Holding at a goal (goal_dwell_s), the expert has already decided the next phase; after a
+    // retreat that is the next object's approach, seen in this object's window (the learned
+    // policy's skill waits there until its CNN names a phase past the retreat).
+    action.phase = std::string(
+        control::phase_name(ep.goal_since ? control::next_phase(cmd.phase).value_or(Phase::kApproach) : cmd.phase));
     action.target_object = truth.objects[t].name;
     ep.trace.push_back({obs.t, cmd.phase, cmd.servoing, cmd.servo.feature_error,
                         cmd.servo.position_error, cmd.servo.rotation_error});

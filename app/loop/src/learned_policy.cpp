@@ -157,6 +157,10 @@ struct LearnedPolicy::Episode {
   vpColVector camera_sum = vpColVector(6, 0.0);
   int camera_frames = 0;
   std::optional<vpHomogeneousMatrix> tcp_M_tag;  // the target's tag relative to the TCP while held
+  // Where the target's window was last put (its tag seen, or held in the gripper) and on
+  // which tick: once let go out of sight, the window stays where the gripper let it go.
+  std::optional<vpHomogeneousMatrix> w_M_window;
+  long window_tick = -1;
   vpHomogeneousMatrix k_M_slot;  // the target's place in its bin
   // The target fell from the gripper: the skill waits, out of the scene camera's way, until a
   // camera has seen it where it fell (the scene camera, else the wrist camera's tour).
@@ -432,10 +436,13 @@ void LearnedPolicy::look(const Observation& obs) {
     const Track& t = ep.tracks[k];
     if (t.seen_tick != ep.ticks && ep.tcp_M_tag && obs.arm != nullptr && obs.arm->holding()) {
       // The gripper hides the tag: it is where the grasp put it relative to the TCP.
-      add_crop(k, true, ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_tag, -1);
-    } else {
-      add_crop(k, true, t.w_M_t, -1);  // seen now, or where it was last seen
-    }
+      ep.w_M_window = ep.scenario->sim.arm.w_M_b * obs.arm->b_M_e() * obs.e_M_tcp * *ep.tcp_M_tag;
+      ep.window_tick = ep.ticks;
+    } else if (!ep.w_M_window || t.seen_tick >= ep.window_tick) {
+      ep.w_M_window = t.w_M_t;  // seen now, or last seen after the gripper let it go
+      ep.window_tick = ep.ticks;
+    }  // else where the gripper let it go, not seen since (released into a bin, dropped)
+    add_crop(k, true, *ep.w_M_window, -1);
   }
   if (crops.empty()) return;
   crops_ += static_cast<long>(crops.size());
@@ -602,6 +609,7 @@ bool LearnedPolicy::choose_target(const Observation& obs) {
   ep.target = best;
   ep.last.reset();
   ep.tcp_M_tag.reset();
+  ep.w_M_window.reset();
   spdlog::debug("learned: target tag {} as '{}' (votes {:.2f}) into '{}'", t.tag.id, ep.classes.classes[c],
                 t.votes[c], cell.bins[b].name);
   return true;
@@ -689,6 +697,7 @@ bool LearnedPolicy::recover_fallen(const Observation& obs, Action* action) {
     if (!fall.lost) ep.decider->start_object();  // a slip is not a failed attempt; a lost tag is
     ep.last.reset();
     ep.tcp_M_tag.reset();
+    ep.w_M_window.reset();
     if (ep.search) ep.search->stop();
     ep.fall.reset();
     if (toured_to_it) {

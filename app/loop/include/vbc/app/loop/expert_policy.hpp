@@ -43,8 +43,8 @@ struct ExpertConfig {
   int max_attempts = 3;       ///< tries per object (a failed phase restarts it)
   int scene_every = 15;       ///< re-detect in the scene camera every this many ticks
   /// Demonstrations for the learned policy (`vbc collect --goal-dwell`): at the goal of each
-  /// phase but the last, hold this long before moving on, the frames labelled with the next
-  /// phase [s]. The learned policy's skill waits at a goal until its CNN names a later phase;
+  /// phase, hold this long before moving on, the frames labelled with the next phase (after
+  /// the retreat: approach, the next object's, in this object's window) [s]. The learned policy's skill waits at a goal until its CNN names a later phase;
   /// without these frames the demonstrations show a goal only as the last frames of its own
   /// phase, and the CNN names the phase it is in. 0: move on at once (the evaluated expert).
   double goal_dwell_s = 0;
