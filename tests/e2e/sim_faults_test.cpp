@@ -137,14 +137,15 @@ TEST_F(SimFaultsCli, TheTourGoesWhereTheSceneChangedNotWhereTheCanFell) {
 
 // The learned policy under slip. Seed 13019: the can falls from the gripper, twice, and the
 // scene camera does not read its tag again; the wrist camera's tour finds it lying on its side.
-// Seed 13111: the pen falls into its bin in transport and a tour from home finds it there. The
+// Seed 13468: the box falls into its bin in transport and a tour from home finds it there. The
 // first versions of this recovery commanded zero speed on the tick the tour ended, and on the
 // tick the episode did, jumps from the tour's speeds at 30 and 26 rad/s^2; the tour took the
 // command before the stop of the tick it started in as its start, and its first command
-// exceeded the limit by the homing move's last one (4.0002 rad/s^2 at 13111).
+// exceeded the limit by the homing move's last one (4.0002 rad/s^2 at 13111, the seed of this
+// case until the target's window stayed where the gripper let go, which moved its pen's slip).
 TEST_F(SimFaultsCli, TheLearnedPolicyLooksForAFallenObjectWithinTheLimits) {
   for (const auto& [seed, says] : {std::pair<int, const char*>{13019, "the wrist camera found tag 2, lying on its side"},
-                                   std::pair<int, const char*>{13111, "tag 3 fell into its bin"}}) {
+                                   std::pair<int, const char*>{13468, "tag 1 fell into its bin"}}) {
     const fs::path out = dir_ / ("learned_slip_" + std::to_string(seed) + ".json");
     const auto r = episode(learned(), seed, "slip=0.05", out);
     ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
