@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Rebuilds the bundled default model, assets/models/default/ (model.onnx + model.json), from
+# Rebuilds the bundled default model, assets/models/default/ (model.onnx + model.json; its
+# action model, action/, with WINDOW=table EPISODES=80 EPOCHS=12 INPUT_SIZE=80
+# DEST=assets/models/default/action), from
 # scratch (DEST elsewhere to keep the bundled one): collects demonstrations with `vbc collect`
 # on the training scene family
 # (assets/scenarios/family_train.yaml: 1-3 objects, colours over the hue circle but two bands,
@@ -98,4 +100,10 @@ jq --arg d "$demonstrator" --arg sc "$(basename "$scenario" .yaml)" --argjson n 
         held_out: {episodes: $tn, first_seed: $ts,
                    accuracy: [$e[0].heads[] | {head: .name, accuracy, samples}]}}' \
   "$work/model/model.json" >"$dest/model.json"
+# The bundled model reads the phase with its own action model (model.json "action_model"),
+# a table-window network made by this script with WINDOW=table EPISODES=80 EPOCHS=12
+# INPUT_SIZE=80 DEST=assets/models/default/action; kept when the object-window one is rebuilt.
+if [[ -f "$dest/action/model.json" ]]; then
+  jq '. + {action_model: "action"}' "$dest/model.json" >"$dest/model.json.tmp" && mv "$dest/model.json.tmp" "$dest/model.json"
+fi
 echo "wrote $dest (model.onnx $(du -h "$dest/model.onnx" | cut -f1)); full model in $work/model"

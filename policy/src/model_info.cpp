@@ -63,6 +63,10 @@ ModelInfo parse_model_info(const std::string& text, const std::string& where) {
     if (j.contains("recipe") && j["recipe"].is_object() && j["recipe"].contains("action_lookahead_s")) {
       info.action_lookahead_s = get_number<double>(j["recipe"]["action_lookahead_s"]);
     }
+    info.action_model = j.value("action_model", std::string());
+    if (info.action_model.find("..") != std::string::npos || (!info.action_model.empty() && info.action_model[0] == '/')) {
+      throw std::runtime_error("action_model must be a folder inside the model directory");
+    }
     if (!(info.action_lookahead_s >= 0 && info.action_lookahead_s <= 10)) {
       throw std::runtime_error("action_lookahead_s must be within [0, 10] s");
     }
@@ -95,6 +99,7 @@ std::string model_info_json(const ModelInfo& info) {
   for (const auto& h : info.heads) j["heads"].push_back({{"name", h.name}, {"classes", h.classes}, {"output", h.name}});
   j["training"] = {{"epochs_trained", info.epochs_trained}, {"val_accuracy", info.val_accuracy},
                    {"action_lookahead_s", info.action_lookahead_s}};
+  if (!info.action_model.empty()) j["action_model"] = info.action_model;
   return j.dump(2) + "\n";
 }
 

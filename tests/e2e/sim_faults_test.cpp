@@ -53,7 +53,20 @@ class SimFaultsCli : public ::testing::Test {
     return run_command(std::string(VBC_BINARY) + " --log-level debug sim --policy " + policy + " --seed " +
                        std::to_string(seed) + " --episodes 1 --faults " + faults + " --json " + out.string());
   }
-  static std::string learned() { return std::string(VBC_ASSETS_DIR) + "/models/default"; }
+  // The bundled model's object-window network alone, without its action model (model.json
+  // "action_model"): these episodes were chosen for the recovery paths they take with it, and
+  // a retrained action model would move them.
+  std::string learned() const {
+    const fs::path bundled = fs::path(VBC_ASSETS_DIR) / "models" / "default", dir = dir_ / "tag_model";
+    if (!fs::exists(dir / "model.json")) {
+      fs::create_directories(dir);
+      json info = json::parse(std::ifstream(bundled / "model.json"));
+      info.erase("action_model");
+      std::ofstream(dir / "model.json") << info.dump(2);
+      fs::copy_file(bundled / "model.onnx", dir / "model.onnx");
+    }
+    return dir.string();
+  }
 
   fs::path dir_;
 };

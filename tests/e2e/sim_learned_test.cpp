@@ -73,6 +73,24 @@ TEST_F(SimLearnedCli, RunsAnEpisodeWithoutGroundTruthAndReports) {
   EXPECT_EQ(report["episodes_detail"][0]["placed"].size(), 3u);
 }
 
+// The bundled model: its object-window network classifies, its action model (model.json
+// "action_model", a table-window network) reads the phase; seed 17100 of sort3 is placed whole
+// (20 of 20 from 17100 when the model was chosen, BENCHMARKS.md).
+TEST(SimLearnedBundled, TheBundledModelsActionModelReadsThePhase) {
+  const fs::path dir = fs::temp_directory_path() / ("vbc_sim_bundled_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path bundled = fs::path(VBC_ASSETS_DIR) / "models" / "default";
+  const auto r = run_command("OMP_WAIT_POLICY=PASSIVE " + std::string(VBC_BINARY) + " --log-level info sim --policy " + bundled.string() +
+                             " --seed 17100 --episodes 1 --json " + (dir / "r.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the action head is '" + (bundled / "action").string() + "' (table_window window)"));
+  const auto report = nlohmann::json::parse(std::ifstream(dir / "r.json"));
+  EXPECT_EQ(report["successes"].get<int>(), 1);
+  EXPECT_GT(report["learned"]["phase_transitions"]["cnn"].get<int>(), 0);
+  fs::remove_all(dir);
+}
+
 TEST(SimLearnedBadModel, AModelWhoseClassesDoNotFitIsRefusedAtStart) {
   const fs::path dir = fs::temp_directory_path() / ("vbc_sim_bad_model_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -86,6 +104,7 @@ TEST(SimLearnedBadModel, AModelWhoseClassesDoNotFitIsRefusedAtStart) {
   fs::create_directories(bad);
   fs::copy_file(good / "model.onnx", bad / "model.onnx");
   auto info = nlohmann::json::parse(std::ifstream(good / "model.json"));
+  info.erase("action_model");  // the network alone
   for (auto& head : info["heads"]) {
     if (head["name"] == "object") head["classes"][2] = "mug";
   }
@@ -105,6 +124,31 @@ TEST(SimLearnedBadModel, AModelWhoseClassesDoNotFitIsRefusedAtStart) {
   r = run_command(sim(bad, json));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("are not the skill's phases"));
+
+  // An action model whose action head is not the skill's phases: refused, naming it.
+  for (auto& head : info["heads"]) {
+    if (head["name"] == "action") head["classes"][0] = "approach";
+  }
+  std::ofstream(bad / "model.json") << info.dump(2);
+  fs::create_directories(dir / "main" / "act");
+  fs::copy_file(good / "model.onnx", dir / "main" / "model.onnx");
+  fs::copy_file(good / "model.onnx", dir / "main" / "act" / "model.onnx");
+  auto main_info = info;
+  main_info["action_model"] = "act";
+  std::ofstream(dir / "main" / "model.json") << main_info.dump(2);
+  for (auto& head : info["heads"]) {
+    if (head["name"] == "action") head["classes"][0] = "reach";
+  }
+  std::ofstream(dir / "main" / "act" / "model.json") << info.dump(2);
+  r = run_command(sim(dir / "main", json));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the action_model of"));
+  EXPECT_THAT(r.output, HasSubstr("has no action head of the skill's phases"));
+  main_info["action_model"] = "../elsewhere";
+  std::ofstream(dir / "main" / "model.json") << main_info.dump(2);
+  r = run_command(sim(dir / "main", json));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("action_model must be a folder inside the model directory"));
 
   // A folder that holds no model.
   fs::create_directories(dir / "empty");

@@ -94,6 +94,10 @@ void LearnedPolicyConfig::validate() const {
 
 struct LearnedPolicy::Model {
   policy::PolicyModel net;
+  // model.json "action_model": the network whose action head reads the target's window (its
+  // own window kind); absent: net's.
+  std::optional<policy::PolicyModel> action;
+  int action_head = -1;  // of `action`
 };
 
 // An object known only by its tag, as the scene camera sees it.
@@ -195,7 +199,20 @@ struct LearnedPolicy::Episode {
 LearnedPolicy::LearnedPolicy(const std::filesystem::path& model_dir, LearnedPolicyConfig config)
     : model_dir_(model_dir), config_(std::move(config)) {
   config_.validate();
-  model_ = std::make_unique<Model>(Model{policy::PolicyModel::load(model_dir)});
+  model_ = std::make_unique<Model>(Model{policy::PolicyModel::load(model_dir), std::nullopt, -1});
+  if (const std::string& sub = model_->net.info().action_model; !sub.empty()) {
+    model_->action = policy::PolicyModel::load(model_dir / sub);
+    const auto& heads = model_->action->info().heads;
+    for (std::size_t h = 0; h < heads.size(); ++h) {
+      if (heads[h].name == policy::kActionHead) model_->action_head = static_cast<int>(h);
+    }
+    std::vector<std::string> phases(control::kPhaseNames.begin(), control::kPhaseNames.end());
+    if (model_->action_head < 0 || heads[static_cast<std::size_t>(model_->action_head)].classes != phases) {
+      throw std::runtime_error("model '" + (model_dir / sub).string() +
+                               "' (the action_model of '" + model_dir.string() + "') has no action head of the skill's phases");
+    }
+    spdlog::info("learned: the action head is '{}' ({} window)", (model_dir / sub).string(), model_->action->info().roi);
+  }
   if (model_->net.info().channels == 1) {
     spdlog::info("learned: model '{}' was trained on grey images; each colour crop is converted to grey",
                  model_dir.string());
@@ -403,13 +420,15 @@ void LearnedPolicy::look(const Observation& obs) {
   };
   std::vector<Crop> which;
   std::vector<cv::Mat> crops;
+  std::optional<cv::Mat> action_crop;  // the target's, for the separate action model
   const cv::Size size(frame.cols, frame.rows);
   const vpHomogeneousMatrix s_M_w = w_M_s.inverse();
-  const std::optional<ObjectWindow> window = window_of_roi(model_->net.info().roi);
-  const bool windows = window.has_value();
+  const bool windows = window_of_roi(model_->net.info().roi).has_value();
   auto add_crop = [&](std::size_t k, bool target, const vpHomogeneousMatrix& w_M_tag, int framed_by) {
+    const policy::PolicyModel& net = target && model_->action ? *model_->action : model_->net;
+    const std::optional<ObjectWindow> window = window_of_roi(net.info().roi);
     cv::Rect roi;
-    if (windows) {
+    if (window) {
       roi = project_object_window(s_M_w, w_M_tag.getTranslationVector(), cam.view.cam, size, *window);
     } else {
       const int c = framed_by >= 0 ? framed_by : ep.tracks[k].cls();
@@ -417,9 +436,13 @@ void LearnedPolicy::look(const Observation& obs) {
       roi = project_object_box(shape, s_M_w * object_from_tag(shape, w_M_tag), cam.view.cam, size);
     }
     if (roi.area() <= 0) return;
+    obs.need(static_cast<std::size_t>(ep.scene), net.crop_source(size, roi));
+    if (target && model_->action) {
+      action_crop = net.crop(frame, roi);
+      return;
+    }
     which.push_back({k, target, framed_by});
-    obs.need(static_cast<std::size_t>(ep.scene), model_->net.crop_source(size, roi));
-    crops.push_back(model_->net.crop(frame, roi));
+    crops.push_back(net.crop(frame, roi));
   };
   for (std::size_t k : seen) {
     Track& t = ep.tracks[k];
@@ -444,18 +467,22 @@ void LearnedPolicy::look(const Observation& obs) {
     }  // else where the gripper let it go, not seen since (released into a bin, dropped)
     add_crop(k, true, *ep.w_M_window, -1);
   }
-  if (crops.empty()) return;
-  crops_ += static_cast<long>(crops.size());
-  std::vector<cv::Mat> out;
+  if (crops.empty() && !action_crop) return;
+  crops_ += static_cast<long>(crops.size()) + (action_crop ? 1 : 0);
+  std::vector<cv::Mat> out, action_out;
   {
     ScopedStage stage(obs.profile, "policy/cnn");
-    out = model_->net.predict(crops);
+    if (!crops.empty()) out = model_->net.predict(crops);
+    if (action_crop) action_out = model_->action->predict({*action_crop});
   }
-  const cv::Mat& objects = out[static_cast<std::size_t>(ep.classes.object_head)];
-  const cv::Mat& actions = out[static_cast<std::size_t>(ep.classes.action_head)];
+  if (action_crop) {
+    which.push_back({static_cast<std::size_t>(ep.target), true, -1});
+  }
   for (std::size_t i = 0; i < which.size(); ++i) {
-    const int row = static_cast<int>(i);
+    const bool own = !(which[i].target && action_crop);  // a row of `out`, else of action_out
+    const int row = own ? static_cast<int>(i) : 0;
     if (!which[i].target) {
+      const cv::Mat& objects = out[static_cast<std::size_t>(ep.classes.object_head)];
       std::vector<double>& votes = ep.tracks[which[i].track].votes;
       if (which[i].framed_by >= 0) {
         votes[static_cast<std::size_t>(which[i].framed_by)] += objects.at<float>(row, which[i].framed_by);
@@ -463,6 +490,8 @@ void LearnedPolicy::look(const Observation& obs) {
         for (std::size_t c = 0; c < votes.size(); ++c) votes[c] += objects.at<float>(row, static_cast<int>(c));
       }
     } else {
+      const cv::Mat& actions = own ? out[static_cast<std::size_t>(ep.classes.action_head)]
+                                   : action_out[static_cast<std::size_t>(model_->action_head)];
       std::vector<float> p(static_cast<std::size_t>(actions.cols));
       for (int j = 0; j < actions.cols; ++j) p[static_cast<std::size_t>(j)] = actions.at<float>(row, j);
       ep.decider->observe(p);

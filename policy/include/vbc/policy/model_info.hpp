@@ -32,6 +32,11 @@ struct ModelInfo {
   /// PolicyConfig::action_lookahead_s; model.json "training", or "recipe" of the bundled
   /// model's script): a phase the head names at t begins at about t + this.
   double action_lookahead_s = 0.0;
+  /// A second model directory, relative to this one, whose action head the learned policy
+  /// reads instead of this model's, on that model's own window (model.json "action_model";
+  /// empty: this model's). The object head wants a tight window around the object; the
+  /// action head a tall one that holds the approaching gripper and the lift.
+  std::string action_model;
 };
 
 /// Reads `<dir>/model.json`. @throws std::runtime_error "model directory 'x' has no
