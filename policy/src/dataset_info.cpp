@@ -74,6 +74,8 @@ bool is_roi_kind(const std::string& roi) {
   return roi == "object_box" || roi == "object_window" || roi == "table_window";
 }
 
+bool square_crop(const std::string& roi_kind) { return roi_kind != "table_window"; }
+
 DatasetInfo read_dataset_info(const fs::path& root) {
   const fs::path file = root / "dataset.json";
   if (!fs::is_regular_file(file)) {

@@ -10,8 +10,6 @@
 
 namespace vbc::policy {
 
-bool square_crop(const std::string& roi_kind) { return roi_kind != "table_window"; }
-
 cv::Rect crop_region(const cv::Rect& roi, double margin, const cv::Size& image_size, bool square) {
   if (roi.width <= 0 || roi.height <= 0) return cv::Rect(cv::Point(0, 0), image_size);
   if (!square) {

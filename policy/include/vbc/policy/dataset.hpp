@@ -56,6 +56,12 @@ struct DatasetInfo {
 /// Whether `roi` is one of DatasetInfo::roi's kinds.
 bool is_roi_kind(const std::string& roi);
 
+/// Whether crops of this ROI kind keep the ROI's aspect (a square around it, crop_region) or
+/// stretch the ROI itself to the input: "table_window" stretches (a window from the table up
+/// past the approaching gripper is twice as tall as wide; its square would shrink the object
+/// to half the pixels), the others are square.
+bool square_crop(const std::string& roi_kind);
+
 /// One row of `frames.csv`: the labels of one frame.
 struct FrameLabels {
   double t = 0.0;                  ///< time since the episode start (s)

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "vbc/policy/dataset.hpp"  // square_crop: which crop a ROI kind takes
 #include "vbc/policy/policy_config.hpp"
 
 namespace vbc::policy {
@@ -22,12 +23,6 @@ struct Normalisation {
   std::array<float, 3> mean{0.5F, 0.5F, 0.5F};
   std::array<float, 3> std{0.25F, 0.25F, 0.25F};
 };
-
-/// Whether crops of this ROI kind (DatasetInfo::roi) keep the ROI's aspect (a square around
-/// it) or stretch the ROI itself to the input: "table_window" stretches (a window from the
-/// table up past the approaching gripper is twice as tall as wide; its square would shrink the
-/// object to half the pixels), the others are square.
-bool square_crop(const std::string& roi_kind);
 
 /// The region cropped for `roi`: `square`: centred on it, side = larger ROI side * (1 + 2
 /// margin); else the ROI grown by margin * its side on each side. An empty roi means the whole
